@@ -1,0 +1,45 @@
+# One entry point for a fresh machine with nothing but Python 3.11+.
+#   make test       set up .venv (locked versions) and run the test suite (what CI runs)
+#   make train      set up .venv and run the default experiment (experiments/quickstart.py)
+#   make test-slow  the learning tests (not in CI)
+#   make lint       ruff check + ruff format --check
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+LOCK   := requirements/ci.lock
+export JAX_COMPILATION_CACHE_DIR ?= $(CURDIR)/.cache/jax
+export MUJOCO_GL ?= egl
+PYTEST_ARGS ?= -n 2
+WORKDIR ?= runs/quickstart
+
+.PHONY: setup test test-slow lint format train clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml $(LOCK)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -c $(LOCK) -e '.[dev]'
+	touch $(STAMP)
+
+test: $(STAMP)
+	mkdir -p $(JAX_COMPILATION_CACHE_DIR)
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -m slow -o addopts='-ra --strict-markers'
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+format: $(STAMP)
+	$(VENV)/bin/ruff check --fix .
+	$(VENV)/bin/ruff format .
+
+train: $(STAMP)
+	$(PY) -m hebijax.train --config=experiments/quickstart.py --workdir=$(WORKDIR)
+
+clean:
+	rm -rf $(VENV) .cache .pytest_cache .ruff_cache
