@@ -1,0 +1,154 @@
+"""The paper's evaluation protocol (Hafner et al. 2020, appendix "Method Details").
+
+Per intention, the accumulated intention reward and the success criterion are measured over the
+FIRST sequence of every episode in which that intention ran first ("from the set of starting
+states"). The performance of an intention after episode e is the average over the last ``window``
+(10) such episodes. Episodes-to-threshold is the total episode count of the lane (all episodes,
+whatever ran) at which that window first meets the criterion; "not reached" is ``None``.
+
+Our reading of "exceed a threshold": the window is met when the fraction of its episodes that pass
+``hebijax.tasks.success`` (task metric threshold AND |roll|, |pitch| <= 0.4 rad throughout) is at
+least ``success_rate`` (default 0.5, i.e. the median first sequence shows the minimal behaviour).
+For multi-task runs the reported number is the episode count at which ALL tasks have been met.
+
+Everything here is host-side numpy over small per-sequence records.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import pathlib
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+WINDOW = 10
+SUCCESS_RATE = 0.5
+
+
+@dataclasses.dataclass(frozen=True)
+class SequenceRecord:
+    """One executed sequence of one lane.
+
+    episode: 1-based episode count of the lane; sequence: 0 (first) or 1; task: the intention that
+    ran; reward: its accumulated intention reward; success: the task's criterion on privileged
+    state; metric: the task's physical measure (e.g. mean speed along the walk direction, m/s).
+    """
+
+    episode: int
+    sequence: int
+    task: str
+    reward: float
+    success: bool
+    metric: float
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskResult:
+    task: str
+    episodes_to_threshold: int | None
+    final_reward: float | None
+    final_metric: float | None
+    final_success_rate: float | None
+    num_first_sequences: int
+
+
+def first_sequences(records: Iterable[SequenceRecord], task: str) -> list[SequenceRecord]:
+    """The records of ``task`` as the first sequence of an episode, in episode order."""
+    chosen = [r for r in records if r.sequence == 0 and r.task == task]
+    return sorted(chosen, key=lambda r: r.episode)
+
+
+def episodes_to_threshold(
+    history: Sequence[SequenceRecord], window: int = WINDOW, success_rate: float = SUCCESS_RATE
+) -> int | None:
+    """First lane episode count at which the last ``window`` first sequences meet the rate."""
+    _check_protocol_args(window, success_rate)
+    passed = np.asarray([r.success for r in history], dtype=np.float64)
+    for end in range(window, len(history) + 1):
+        if passed[end - window : end].mean() >= success_rate - 1e-12:
+            return history[end - 1].episode
+    return None
+
+
+def task_result(
+    records: Sequence[SequenceRecord],
+    task: str,
+    window: int = WINDOW,
+    success_rate: float = SUCCESS_RATE,
+) -> TaskResult:
+    history = first_sequences(records, task)
+    last = history[-window:]
+    return TaskResult(
+        task=task,
+        episodes_to_threshold=episodes_to_threshold(history, window, success_rate),
+        final_reward=float(np.mean([r.reward for r in last])) if last else None,
+        final_metric=float(np.mean([r.metric for r in last])) if last else None,
+        final_success_rate=float(np.mean([r.success for r in last])) if last else None,
+        num_first_sequences=len(history),
+    )
+
+
+def lane_results(
+    records: Sequence[SequenceRecord],
+    tasks: Sequence[str],
+    window: int = WINDOW,
+    success_rate: float = SUCCESS_RATE,
+) -> dict:
+    """Per-task results of one lane, and the episodes at which all tasks were met."""
+    per_task = {t: task_result(records, t, window, success_rate) for t in tasks}
+    reached = [r.episodes_to_threshold for r in per_task.values()]
+    all_tasks = None if any(e is None for e in reached) else max(reached)
+    num_episodes = max((r.episode for r in records), default=0)
+    return {
+        "tasks": {t: dataclasses.asdict(r) for t, r in per_task.items()},
+        "all_tasks_episodes": all_tasks,
+        "num_episodes": num_episodes,
+    }
+
+
+def aggregate_seeds(lanes: Sequence[dict]) -> dict:
+    """Mean over seeds of episodes-to-threshold (only where every seed reached it) and finals."""
+    if not lanes:
+        raise ValueError("aggregate_seeds: no lanes given")
+    tasks = list(lanes[0]["tasks"])
+    out = {"num_seeds": len(lanes), "tasks": {}}
+    for t in tasks:
+        eps = [lane["tasks"][t]["episodes_to_threshold"] for lane in lanes]
+        finals = [lane["tasks"][t]["final_metric"] for lane in lanes]
+        out["tasks"][t] = {
+            "episodes_to_threshold": _mean_if_all(eps),
+            "episodes_per_seed": eps,
+            "seeds_reached": sum(e is not None for e in eps),
+            "final_metric": _mean_if_all(finals),
+        }
+    all_eps = [lane["all_tasks_episodes"] for lane in lanes]
+    out["all_tasks_episodes"] = _mean_if_all(all_eps)
+    out["all_tasks_per_seed"] = all_eps
+    out["num_episodes"] = min(lane["num_episodes"] for lane in lanes)
+    return out
+
+
+def write_results(path: pathlib.Path, lanes: Sequence[dict], meta: dict) -> dict:
+    """Write ``results.json``: per-lane results, the seed aggregate, and run metadata."""
+    results = {"meta": meta, "lanes": list(lanes), "aggregate": aggregate_seeds(lanes)}
+    tmp = pathlib.Path(str(path) + ".tmp")
+    tmp.write_text(json.dumps(results, indent=2, allow_nan=False))
+    tmp.replace(path)
+    return results
+
+
+def _mean_if_all(values: Sequence[float | None]) -> float | None:
+    if not values or any(v is None for v in values):
+        return None
+    mean = float(np.mean(values))
+    return None if math.isnan(mean) else mean
+
+
+def _check_protocol_args(window: int, success_rate: float) -> None:
+    if not isinstance(window, int) or window < 1:
+        raise ValueError(f"eval.window={window!r}: must be a positive integer")
+    if not 0.0 < success_rate <= 1.0:
+        raise ValueError(f"eval.success_rate={success_rate!r}: must be in (0, 1]")
