@@ -1,0 +1,261 @@
+"""Paper-style result tables with the paper's numbers side by side, and learning-curve plots.
+
+    python -m hebijax.report RUN_DIR [RUN_DIR ...] --out report.md
+
+Each RUN_DIR is a ``hebijax.train`` workdir holding ``config.json``, ``results.json`` and
+``episodes.jsonl``. Tables follow the paper: Table 1 (single task), the multi-task totals,
+Table 2 (ReachTarget) and the terrain h_max ablation. Cells read ``ours / paper (ratio)`` where the
+ratio is ours / paper (below 1 is faster than the paper); "n.r." is not reached within the budget.
+PNG learning curves (first-sequence intention return per episode, one line per seed) are written
+next to the report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import pathlib
+import sys
+from collections.abc import Sequence
+
+from hebijax import paper
+
+TABLE1_COLUMNS = ("stand_upright", "lift_foot_1", "turn_left", "walk_left", "walk_forward")
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    path: pathlib.Path
+    config: dict
+    results: dict
+    episodes: list[dict]
+
+    @property
+    def creature(self) -> str:
+        return self.config["creature"]
+
+    @property
+    def tasks(self) -> tuple[str, ...]:
+        return tuple(t.strip() for t in self.config["tasks"].split(",") if t.strip())
+
+    @property
+    def family(self) -> str:
+        return self.config.get("family", "single_task")
+
+
+def load_run(path: pathlib.Path) -> Run:
+    missing = [n for n in ("config.json", "results.json") if not (path / n).exists()]
+    if missing:
+        raise FileNotFoundError(
+            f"{path}: not a finished hebijax run (missing {', '.join(missing)})"
+        )
+    episodes_file = path / "episodes.jsonl"
+    episodes = []
+    if episodes_file.exists():
+        episodes = [json.loads(line) for line in episodes_file.read_text().splitlines() if line]
+    return Run(
+        path=path,
+        config=json.loads((path / "config.json").read_text()),
+        results=json.loads((path / "results.json").read_text()),
+        episodes=episodes,
+    )
+
+
+def _fmt_ours(value: float | None) -> str:
+    return "n.r." if value is None else f"{value:.0f}"
+
+
+def cell(ours: float | None, reference: int | str | None) -> str:
+    """'ours / paper (ratio)'; the ratio is omitted where either side has no number."""
+    ref_num = paper.paper_upper_bound(reference)
+    text = f"{_fmt_ours(ours)} / {reference if reference is not None else '—'}"
+    if ours is not None and ref_num:
+        text += f" ({ours / ref_num:.2f}x)"
+    return text
+
+
+def _agg_task(run: Run, task: str) -> dict | None:
+    return run.results["aggregate"]["tasks"].get(task)
+
+
+def table1(runs: Sequence[Run]) -> str:
+    single = [r for r in runs if r.family == "single_task" and len(r.tasks) == 1]
+    creatures = sorted({r.creature for r in single}, key=_creature_order)
+    if not creatures:
+        return ""
+    head = "| creature | " + " | ".join(TABLE1_COLUMNS) + " | walk_forward velocity (m/s) |"
+    lines = [
+        "### Table 1: single task, episodes to threshold (ours / paper)",
+        "",
+        head,
+        "|" + "---|" * (len(TABLE1_COLUMNS) + 2),
+    ]
+    for c in creatures:
+        row = [c]
+        for task in TABLE1_COLUMNS:
+            run = next((r for r in single if r.creature == c and r.tasks == (task,)), None)
+            agg = _agg_task(run, task) if run else None
+            ref = paper.paper_episodes(c, task)
+            row.append(cell(agg["episodes_to_threshold"], ref) if agg else f"— / {ref or '—'}")
+        run = next((r for r in single if r.creature == c and r.tasks == ("walk_forward",)), None)
+        agg = _agg_task(run, "walk_forward") if run else None
+        vel = agg["final_metric"] if agg else None
+        ref_v = paper.TABLE1_WALK_FORWARD_VELOCITY.get(c)
+        row.append(f"{'—' if vel is None else f'{vel:.2f}'} / {ref_v if ref_v else '—'}")
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def table_multi(runs: Sequence[Run]) -> str:
+    multi = [r for r in runs if r.family == "multi_task"]
+    if not multi:
+        return ""
+    lines = [
+        "### Multi-task (SAC-U: walk_forward, walk_backward, stand_upright), all tasks",
+        "",
+        "| creature | episodes, all tasks (ours / paper) | per task (ours) |",
+        "|---|---|---|",
+    ]
+    for r in sorted(multi, key=lambda r: _creature_order(r.creature)):
+        agg = r.results["aggregate"]
+        per = ", ".join(
+            f"{t}: {_fmt_ours(v['episodes_to_threshold'])}" for t, v in agg["tasks"].items()
+        )
+        total = cell(agg["all_tasks_episodes"], paper.MULTI_TASK_TOTAL.get(r.creature))
+        lines.append(f"| {r.creature} | {total} | {per} |")
+    return "\n".join(lines) + "\n"
+
+
+def table_reach(runs: Sequence[Run]) -> str:
+    reach = [r for r in runs if r.family == "reach_target"]
+    if not reach:
+        return ""
+    lines = [
+        "### Table 2: ReachTarget, episodes (ours / paper)",
+        "",
+        "| creature | variant | reach_target |",
+        "|---|---|---|",
+    ]
+    for r in sorted(reach, key=lambda r: _creature_order(r.creature)):
+        variant = r.config.get("variant", r.config.get("scheduler"))
+        agg = _agg_task(r, "reach_target")
+        ref = paper.REACH_TARGET.get(r.creature, {}).get(variant)
+        lines.append(
+            f"| {r.creature} | {variant} | "
+            f"{cell(agg['episodes_to_threshold'] if agg else None, ref)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def table_terrain(runs: Sequence[Run]) -> str:
+    rough = [r for r in runs if r.family == "rough_terrain"]
+    if not rough:
+        return ""
+    lines = [
+        "### Uneven terrain: walk_forward on pedestals U(0, h_max)",
+        "",
+        "| creature | h_max (cm) | episodes (ours) | paper's largest h_max (cm) |",
+        "|---|---|---|---|",
+    ]
+    for r in sorted(rough, key=lambda r: (_creature_order(r.creature), r.config["h_max"])):
+        agg = _agg_task(r, "walk_forward")
+        lines.append(
+            f"| {r.creature} | {100 * r.config['h_max']:.0f} | "
+            f"{_fmt_ours(agg['episodes_to_threshold'] if agg else None)} | "
+            f"{paper.TERRAIN_H_MAX_CM.get(r.creature, '—')} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
+    """One PNG per task: first-sequence intention return per episode, a line per lane."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    for task in run.tasks:
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for lane in sorted({e["lane"] for e in run.episodes}):
+            pts = [
+                (e["episode"], e["sequences"][0]["reward"])
+                for e in run.episodes
+                if e["lane"] == lane and e["sequences"][0]["task"] == task
+            ]
+            if pts:
+                ax.plot(*zip(*pts, strict=True), marker=".", lw=1, label=f"seed lane {lane}")
+        ref = paper.paper_episodes(run.creature, task) if run.family == "single_task" else None
+        if ref is not None:
+            ax.axvline(paper.paper_upper_bound(ref), color="k", ls="--", lw=1, label="paper")
+        ax.set(
+            xlabel="episode",
+            ylabel="first-sequence return",
+            title=f"{run.creature} {task} ({run.family})",
+        )
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = out_dir / f"{run.creature}_{run.family}_{task}_{run.path.name}.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
+    runs = [load_run(pathlib.Path(d)) for d in run_dirs]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    sections = [table1(runs), table_multi(runs), table_reach(runs), table_terrain(runs)]
+    text = [
+        "# hebijax results beside the paper (Hafner et al. 2020)",
+        "",
+        "Cells: ours / paper (ours ÷ paper). Ours = mean over seeds of episodes to threshold "
+        "(hebijax.evaluate); n.r. = not reached by every seed within the budget.",
+        "",
+    ]
+    text += [s for s in sections if s]
+    text += [
+        "## Runs",
+        "",
+        "| run | creature | tasks | seeds | episodes run |",
+        "|---|---|---|---|---|",
+    ]
+    for r in runs:
+        agg = r.results["aggregate"]
+        text.append(
+            f"| {r.path.name} | {r.creature} | {','.join(r.tasks)} | {agg['num_seeds']} "
+            f"| {agg['num_episodes']} |"
+        )
+    text += ["", "## Learning curves", ""]
+    for r in runs:
+        for png in plot_curves(r, out.parent):
+            text.append(f"![{png.stem}]({png.name})")
+    report = "\n".join(text) + "\n"
+    out.write_text(report)
+    return report
+
+
+def _creature_order(name: str) -> int:
+    order = list(paper.TABLE1)
+    return order.index(name) if name in order else len(order)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m hebijax.report", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument("run_dirs", nargs="+", type=pathlib.Path)
+    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("report.md"))
+    args = parser.parse_args(argv)
+    try:
+        make_report(args.run_dirs, args.out)
+    except (FileNotFoundError, KeyError, json.JSONDecodeError) as err:
+        print(f"hebijax.report: {err}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.out} and its plots in {args.out.parent}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

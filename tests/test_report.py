@@ -1,0 +1,68 @@
+"""The report puts our numbers beside the paper's and writes learning curves (synthetic runs)."""
+
+import json
+
+from hebijax import evaluate, report
+from hebijax.evaluate import SequenceRecord
+
+
+def _fake_run(root, name, creature, task, family="single_task", reach_at=30, **extra):
+    run_dir = root / name
+    run_dir.mkdir()
+    config = {"creature": creature, "tasks": task, "family": family, **extra}
+    (run_dir / "config.json").write_text(json.dumps(config))
+    lanes, lines = [], []
+    for lane in range(2):
+        recs = [
+            SequenceRecord(e, 0, task, reward=float(e), success=e >= reach_at - 9, metric=0.3)
+            for e in range(1, 61)
+        ]
+        lanes.append(evaluate.lane_results(recs, [task]))
+        lines += [
+            json.dumps(
+                {
+                    "lane": lane,
+                    "episode": r.episode,
+                    "sequences": [
+                        {
+                            "task": r.task,
+                            "reward": r.reward,
+                            "success": r.success,
+                            "metric": r.metric,
+                        }
+                    ],
+                }
+            )
+            for r in recs
+        ]
+    evaluate.write_results(run_dir / "results.json", lanes, {"creature": creature})
+    (run_dir / "episodes.jsonl").write_text("\n".join(lines) + "\n")
+    return run_dir
+
+
+def test_table1_cells_show_ours_paper_and_ratio(tmp_path):
+    # Success from episode 21 on: the 10-window at rate 0.5 is met at episode 25 (5 of 21..25).
+    a = _fake_run(tmp_path, "a", "daisy4", "walk_forward", reach_at=30)
+    b = _fake_run(tmp_path, "b", "daisy6", "lift_foot_1", reach_at=30)
+    out = tmp_path / "rep" / "report.md"
+    text = report.make_report([a, b], out)
+    # daisy4 walk_forward: paper 160 -> 25 / 160 = 0.16x; daisy6 lift_foot_1: paper 60 -> 0.42x.
+    assert "25 / 160 (0.16x)" in text
+    assert "25 / 60 (0.42x)" in text
+    # Final walk velocity: ours 0.30 beside the paper's 0.62.
+    assert "0.30 / 0.62" in text
+    pngs = sorted(p.name for p in out.parent.glob("*.png"))
+    assert pngs == ["daisy4_single_task_walk_forward_a.png", "daisy6_single_task_lift_foot_1_b.png"]
+
+
+def test_not_reached_and_paper_upper_bound(tmp_path):
+    a = _fake_run(tmp_path, "a", "daisy4", "stand_upright", reach_at=10_000)
+    text = report.make_report([a], tmp_path / "r.md")
+    # The paper's "<20" is kept as printed; ours did not reach it.
+    assert "n.r. / <20" in text
+
+
+def test_cli_error_is_one_line(tmp_path, capsys):
+    assert report.main([str(tmp_path), "--out", str(tmp_path / "r.md")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "missing config.json" in err[0]
