@@ -10,9 +10,12 @@ Definitions (paper, with these interpretations fixed):
 - stand foot a = argmin_i f_i(t)·z; torso velocity δT = -δf_a; v_xy = (δT)_xy.
 All rewards use only proprioceptive estimates, except `reach_target`, which reads the virtual
 target's position relative to the torso (`Proprio.target`), a simulator-given quantity.
+Task names are checked against the number of feet only; check a task set against a creature
+(e.g. Daisy3 has no lift_foot_1) once with `hebijax.tasks.validate_tasks`.
 """
 
 import math
+from collections.abc import Sequence
 
 import jax
 import jax.numpy as jnp
@@ -155,7 +158,9 @@ def task_reward(task: str, proprio: Proprio, *, h_lift: float = H_LIFT) -> jax.A
     return reach(proprio)
 
 
-def task_rewards(task_names, proprio: Proprio, *, h_lift: float = H_LIFT) -> jax.Array:
+def task_rewards(
+    task_names: Sequence[str], proprio: Proprio, *, h_lift: float = H_LIFT
+) -> jax.Array:
     """Rewards [K] of a static task set, in the order of `task_names`."""
     if isinstance(task_names, str) or not task_names:
         raise ValueError(f"task_names must be a non-empty sequence of names, got {task_names!r}")
@@ -171,7 +176,8 @@ def reward_terms(proprio: Proprio, *, h_lift: float = H_LIFT) -> dict[str, jax.A
     """Every reward term [] for logging: `reward/<term>` (per direction / foot where it has one).
 
     Keys: upright, still, rotation_gate (k), reach, torso_velocity_<dir>, feet_swing_<dir> for
-    dir in forward/backward/left/right, lift_<i> for i = 1..n.
+    dir in forward/backward/left/right, lift_<i> for i = 1..n. `reward/reach` is 1 when the
+    target is unused (zeros).
     """
     n = _check(proprio, h_lift)
     terms = {

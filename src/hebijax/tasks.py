@@ -16,6 +16,7 @@ velocity in F_H, m/s), `yaw_rate` (rad/s), `roll`, `pitch` (rad), `height` (m) a
 """
 
 import dataclasses
+import numbers
 import re
 
 import jax
@@ -85,9 +86,9 @@ THRESHOLDS: dict[str, float] = {
 
 def valid_tasks(n_feet: int, creature_name: str | None = None) -> tuple[str, ...]:
     """All task names valid for a creature with `n_feet` feet (minus `EXCLUDED[creature_name]`)."""
-    if not isinstance(n_feet, int) or n_feet < 1:
+    if not isinstance(n_feet, numbers.Integral) or n_feet < 1:
         raise ValueError(f"n_feet must be a positive int, got {n_feet!r}")
-    lifts = tuple(f"{LIFT_FOOT_PREFIX}{i}" for i in range(1, n_feet + 1))
+    lifts = tuple(f"{LIFT_FOOT_PREFIX}{i}" for i in range(1, int(n_feet) + 1))
     excluded = EXCLUDED.get(creature_name.lower(), ()) if creature_name else ()
     return tuple(t for t in (*TASKS, *lifts) if t not in excluded)
 
