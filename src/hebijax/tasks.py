@@ -69,7 +69,8 @@ TASK_SETS: dict[str, tuple[str, ...]] = {
         "walk_forward",
         "walk_backward",
     ),
-    "reach": ("reach_target", "walk_forward", "walk_backward", "stand_upright"),
+    # The main task comes LAST: SAC-Q (hebijax.sacx.agent) maximises the last task's return.
+    "reach": ("walk_forward", "walk_backward", "stand_upright", "reach_target"),
 }
 
 # Success thresholds (paper appendix). `reach_min_mean_reward` is NOT from the paper (it gives no
