@@ -1,0 +1,500 @@
+"""The SAC-X agent: config, per-lane train state, and one jitted `train_chunk` over vmapped lanes.
+
+Shape letters: E lanes, N control steps per chunk, K intentions (tasks), A actions, O observation
+size, H sequences per episode, B batch of segments, L segment length.
+
+One lane is one single-robot SAC-X run (seed paper: one actor, data "at a data rate comparable to
+experiments on a single real robot"). Actor and learner run in lock-step (SACX.md 7.2 [REC]): per
+control step the lane
+  1. picks an intention at every sequence start t = h * xi with its scheduler,
+  2. samples a_raw ~ N(mu_k(s), sigma_k(s)) from the ONLINE policy and stores a_raw and log b,
+  3. steps the env with clip(a_raw, -1, 1) and stores the rewards of all K tasks,
+  4. at an episode end updates the scheduler (SAC-Q) and resets the env,
+  5. runs floor(accumulated U) learner updates, where U = `learner_steps_per_env_step`
+     (fractional allowed: 0.25 is one update every 4 env steps, so updates per env step average
+     exactly U), once `min_replay_steps` env steps of data exist.
+The learner's work per robot second is therefore a fixed, logged setting, not the speed of the
+hardware. Lanes (seeds, task sets, variants) are a leading axis E under `jax.vmap`; all lanes share
+the step counters (they start together and advance together), so episode resets and the number of
+updates are decided once per step for all lanes with real (unbatched) control flow. Lanes share no
+data or randomness: each has its own PRNG key, and lane i alone gives the same result as lane i in a
+batch.
+
+SAC-Q (`scheduler="sac_q"`): the LAST task of the env's task list is the main task whose return
+the scheduler maximises.
+"""
+
+import dataclasses
+import math
+import time
+from collections import Counter
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+
+from hebijax import replay as rb
+from hebijax.sacx import losses
+from hebijax.sacx.networks import Networks, Params, gaussian_log_prob, make_networks
+from hebijax.sacx.schedulers import (
+    DISCOUNTINGS,
+    SCHEDULERS,
+    Scheduler,
+    SchedulerState,
+    make_scheduler,
+)
+from hebijax.sacx.types import EnvFns
+
+TARGET_UPDATES = ("hard", "polyak")
+# Number of times each chunk function was traced, keyed by `make_train_chunk(..., name=)`.
+TRACE_COUNTS: Counter = Counter()
+
+
+@dataclasses.dataclass(frozen=True)
+class AgentConfig:
+    """SAC-X hyper-parameters (SACX.md section 8; defaults are its recommended values)."""
+
+    segment_length: int = 10  # L, Retrace segment length [REC = acme SVG0]
+    num_value_samples: int = 10  # N, target-policy samples for V' [REC]
+    batch_size: int = 32  # B segments per update [REC]
+    learner_steps_per_env_step: float = 1.0  # U [REC]; fractional allowed
+    entropy_alpha: float = 1e-3  # alpha [REC = acme SVG0]
+    target_update: str = "hard"  # "hard" copy every period, or "polyak"
+    target_update_period: int = 1000  # learner steps [SACX-T]
+    polyak_tau: float = 0.005
+    learning_rate: float = 2e-4  # Adam, policy and critic [SEED]
+    discount: float = 0.99  # gamma [SEED]
+    retrace_lambda: float = 1.0  # [SACX-T]
+    replay_capacity: int = 4_000_000  # transitions [SEED]
+    total_env_steps: int | None = None  # caps the replay allocation when known
+    min_replay_steps: int | None = None  # env steps before learning; None: one episode [REC]
+    grad_clip_norm: float | None = None  # global-norm clip, off in the seed
+    scheduler: str = "sac_u"  # "fixed" | "sac_u" | "sac_q"
+    fixed_task: int = 0  # intention used by scheduler="fixed"
+    sacq_eta: float = 0.1  # Boltzmann temperature on normalised returns [REC]
+    sacq_beta: float = 0.1  # EMA step [REC]
+    sacq_discounting: str = "relative"  # [REC]; "absolute" is the paper's gamma^t
+    sacq_return_scale: float | None = None  # None: 1 / (1 - gamma)
+    obs_16bit: bool = False  # store replay observations as float16
+    policy_torso: tuple[int, ...] = (256, 256)  # [SEED]
+    policy_head: tuple[int, ...] = (100,)  # [SEED/REC]
+    critic_torso: tuple[int, ...] = (400, 400)  # [SEED]
+    critic_head: tuple[int, ...] = (300,)  # [SEED]
+    std_min: float = 0.3  # [SEED]
+    std_max: float = 1.0  # [SEED]
+    obs_offset: tuple[float, ...] | None = None  # fixed observation scaling (obs - offset) * scale
+    obs_scale: tuple[float, ...] | None = None
+
+    def validate(self) -> "AgentConfig":
+        """Raise ValueError naming the field, its value and what is allowed; return self."""
+        positive_ints = ["segment_length", "num_value_samples", "batch_size"]
+        positive_ints += ["target_update_period", "replay_capacity"]
+        for name in positive_ints:
+            _require(
+                self,
+                name,
+                isinstance(getattr(self, name), int) and getattr(self, name) >= 1,
+                "an int >= 1",
+            )
+        for name in ["learner_steps_per_env_step", "learning_rate"]:
+            _require(self, name, getattr(self, name) > 0, "> 0")
+        _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
+        _require(self, "discount", 0 <= self.discount < 1, "in [0, 1)")
+        _require(self, "retrace_lambda", 0 <= self.retrace_lambda <= 1, "in [0, 1]")
+        _require(self, "polyak_tau", 0 < self.polyak_tau <= 1, "in (0, 1]")
+        _require(self, "target_update", self.target_update in TARGET_UPDATES, TARGET_UPDATES)
+        _require(self, "scheduler", self.scheduler in SCHEDULERS, SCHEDULERS)
+        _require(self, "sacq_discounting", self.sacq_discounting in DISCOUNTINGS, DISCOUNTINGS)
+        _require(self, "sacq_eta", self.sacq_eta > 0, "> 0")
+        _require(self, "sacq_beta", 0 < self.sacq_beta <= 1, "in (0, 1]")
+        _require(self, "std_min", 0 < self.std_min < self.std_max, "0 < std_min < std_max")
+        _require(
+            self,
+            "grad_clip_norm",
+            self.grad_clip_norm is None or self.grad_clip_norm > 0,
+            "None or > 0",
+        )
+        for name in ["total_env_steps", "min_replay_steps"]:
+            v = getattr(self, name)
+            _require(self, name, v is None or (isinstance(v, int) and v >= 1), "None or int >= 1")
+        for name in ["policy_torso", "policy_head", "critic_torso", "critic_head"]:
+            v = getattr(self, name)
+            _require(
+                self,
+                name,
+                isinstance(v, tuple) and all(int(s) >= 1 for s in v),
+                "a tuple of ints >= 1",
+            )
+        _require(self, "policy_torso", len(self.policy_torso) >= 1, "at least one layer")
+        _require(self, "critic_torso", len(self.critic_torso) >= 1, "at least one layer")
+        return self
+
+    def validate_for_env(self, env: EnvFns) -> "AgentConfig":
+        """Checks that need the env's sizes (segment/sequence/episode lengths, task ids)."""
+        self.validate()
+        ep, seq, length = env.episode_steps, env.sequence_steps, self.segment_length
+        if ep % length:
+            raise ValueError(f"segment_length={length}: must divide episode_steps={ep}")
+        if seq < 1 or ep % seq:
+            raise ValueError(
+                f"env sequence_steps={seq}: must be >= 1 and divide episode_steps={ep}"
+            )
+        if self.min_replay_steps is not None and self.min_replay_steps < length:
+            raise ValueError(
+                f"min_replay_steps={self.min_replay_steps}: need >= segment_length={length}"
+            )
+        if self.scheduler == "fixed" and not 0 <= self.fixed_task < env.num_tasks:
+            raise ValueError(f"fixed_task={self.fixed_task}: need in [0, {env.num_tasks})")
+        for name in ["obs_offset", "obs_scale"]:
+            v = getattr(self, name)
+            if v is not None and len(v) != env.obs_dim:
+                raise ValueError(f"{name} has length {len(v)}: need obs_dim={env.obs_dim}")
+        return self
+
+    @property
+    def max_updates_per_step(self) -> int:
+        return math.ceil(self.learner_steps_per_env_step)
+
+
+def _require(cfg: AgentConfig, name: str, ok: bool, allowed: Any) -> None:
+    if not ok:
+        raise ValueError(f"AgentConfig.{name}={getattr(cfg, name)!r}: allowed {allowed}")
+
+
+@struct.dataclass
+class ActorCarry:
+    obs: jax.Array  # [O] current observation
+    intention: jax.Array  # [] int32, intention acting now
+    step_in_episode: jax.Array  # [] int32
+    episode: jax.Array  # [] int32, episodes started so far - 1
+    history: jax.Array  # [H] int32, scheduler choices this episode
+    seq_returns: jax.Array  # [H] main-task return of each sequence, discounted from its start
+
+
+@struct.dataclass
+class TrainState:
+    """Everything one lane needs; lanes stack on a leading axis E. Arrays only (orbax-friendly)."""
+
+    policy: Params
+    critic: Params
+    target_policy: Params
+    target_critic: Params
+    policy_opt: Any
+    critic_opt: Any
+    replay: rb.ReplayState
+    scheduler: SchedulerState
+    env_state: Any
+    actor: ActorCarry
+    learner_step: jax.Array  # [] int32, learner updates done
+    update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
+    env_steps: jax.Array  # [] int32
+    key: jax.Array  # [2] uint32, raw key data (jax.random.key_data)
+
+
+@dataclasses.dataclass(frozen=True)
+class Parts:
+    """The static pieces built from a config and an env (closed over by jitted code)."""
+
+    config: AgentConfig
+    env: EnvFns
+    nets: Networks
+    scheduler: Scheduler
+    optimizer: optax.GradientTransformation
+    num_sequences: int
+    replay_segments: int
+
+
+def build(config: AgentConfig, env: EnvFns) -> Parts:
+    """Validate and build networks, scheduler and optimiser."""
+    c = config.validate_for_env(env)
+    nets = make_networks(
+        env.obs_dim,
+        env.act_dim,
+        env.num_tasks,
+        c.policy_torso,
+        c.policy_head,
+        c.critic_torso,
+        c.critic_head,
+        c.std_min,
+        c.std_max,
+        c.obs_offset,
+        c.obs_scale,
+    )
+    h = env.episode_steps // env.sequence_steps
+    sched = make_scheduler(
+        c.scheduler,
+        env.num_tasks,
+        h,
+        env.sequence_steps,
+        c.discount,
+        c.fixed_task,
+        c.sacq_eta,
+        c.sacq_beta,
+        c.sacq_discounting,
+        c.sacq_return_scale,
+    )
+    opt = optax.adam(c.learning_rate)
+    if c.grad_clip_norm is not None:
+        opt = optax.chain(optax.clip_by_global_norm(c.grad_clip_norm), opt)
+    segments = rb.num_segments(c.replay_capacity, c.total_env_steps, c.segment_length)
+    return Parts(c, env, nets, sched, opt, h, segments)
+
+
+def _key(data: jax.Array) -> jax.Array:
+    return jax.random.wrap_key_data(data)
+
+
+def _init_lane(parts: Parts, key: jax.Array) -> TrainState:
+    c, env = parts.config, parts.env
+    k_pi, k_q, k_env, k_run = jax.random.split(key, 4)
+    policy, critic = parts.nets.policy_init(k_pi), parts.nets.critic_init(k_q)
+    env_state, obs = env.reset(k_env)
+    h = parts.num_sequences
+    actor = ActorCarry(
+        obs=obs,
+        intention=jnp.zeros((), jnp.int32),
+        step_in_episode=jnp.zeros((), jnp.int32),
+        episode=jnp.zeros((), jnp.int32),
+        history=jnp.zeros((h,), jnp.int32),
+        seq_returns=jnp.zeros((h,), jnp.float32),
+    )
+    replay = rb.init(
+        parts.replay_segments,
+        c.segment_length,
+        env.obs_dim,
+        env.act_dim,
+        env.num_tasks,
+        "float16" if c.obs_16bit else "float32",
+    )
+    zero = jnp.zeros((), jnp.int32)
+    return TrainState(
+        policy=policy,
+        critic=critic,
+        target_policy=policy,
+        target_critic=critic,
+        policy_opt=parts.optimizer.init(policy),
+        critic_opt=parts.optimizer.init(critic),
+        replay=replay,
+        scheduler=parts.scheduler.init(),
+        env_state=env_state,
+        actor=actor,
+        learner_step=zero,
+        update_budget=jnp.zeros((), jnp.float32),
+        env_steps=zero,
+        key=jax.random.key_data(k_run),
+    )
+
+
+def init(config: AgentConfig, env: EnvFns, keys: jax.Array) -> TrainState:
+    """One TrainState per key, stacked: keys [E] (typed PRNG keys) -> TrainState with leading E."""
+    parts = build(config, env)
+    if keys.ndim != 1:
+        raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
+    return jax.jit(jax.vmap(lambda k: _init_lane(parts, k)))(keys)
+
+
+def act_step(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, Any]]:
+    """One control step of one lane: schedule, act, env step, store (steps 1-3 of the docstring)."""
+    env, a = parts.env, st.actor
+    key, k_sched, k_act = jax.random.split(_key(st.key), 3)
+    h = a.step_in_episode // env.sequence_steps
+    switch = a.step_in_episode % env.sequence_steps == 0
+    chosen = parts.scheduler.sample(st.scheduler, k_sched, a.history, h)
+    intention = jnp.where(switch, chosen, a.intention)
+    history = jnp.where(switch, a.history.at[h].set(intention), a.history)  # [H]
+    mean, std = parts.nets.policy_apply(st.policy, a.obs)  # [K, A]
+    mu, sigma = mean[intention], std[intention]  # [A]
+    a_raw = mu + sigma * jax.random.normal(k_act, mu.shape)  # [A]
+    log_b = gaussian_log_prob(mu, sigma, a_raw)  # []
+    env_state, obs, rewards, info = env.step(st.env_state, jnp.clip(a_raw, -1.0, 1.0))
+    truncated = a.step_in_episode + 1 == env.episode_steps
+    replay = rb.add(st.replay, a.obs, a_raw, log_b, intention, rewards, obs, truncated)
+    t_rel = a.step_in_episode - h * env.sequence_steps
+    seq_returns = a.seq_returns.at[h].add(parts.config.discount**t_rel * rewards[-1])  # [H]
+    record = {
+        "rewards": rewards,
+        "intention": intention,
+        "step_in_episode": a.step_in_episode,
+        "episode": a.episode,
+        "info": info,
+    }
+    actor = ActorCarry(
+        obs=obs,
+        intention=intention,
+        step_in_episode=a.step_in_episode + 1,
+        episode=a.episode,
+        history=history,
+        seq_returns=seq_returns,
+    )
+    st = st.replace(
+        env_state=env_state,
+        actor=actor,
+        replay=replay,
+        env_steps=st.env_steps + 1,
+        key=jax.random.key_data(key),
+    )
+    return st, record
+
+
+def end_episode(parts: Parts, st: TrainState) -> TrainState:
+    """Scheduler update (SAC-Q Monte-Carlo step) and env reset for one lane."""
+    a = st.actor
+    sched = parts.scheduler.update(st.scheduler, a.history, a.seq_returns)
+    key, k_reset = jax.random.split(_key(st.key))
+    env_state, obs = parts.env.reset(k_reset)
+    actor = ActorCarry(
+        obs=obs,
+        intention=a.intention,
+        step_in_episode=jnp.zeros_like(a.step_in_episode),
+        episode=a.episode + 1,
+        history=jnp.zeros_like(a.history),
+        seq_returns=jnp.zeros_like(a.seq_returns),
+    )
+    return st.replace(
+        scheduler=sched, env_state=env_state, actor=actor, key=jax.random.key_data(key)
+    )
+
+
+def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, jax.Array]]:
+    """One SAC-X learner step for one lane (SACX.md 7.1): Retrace critic + SVG(0) policy."""
+    c, nets, opt = parts.config, parts.nets, parts.optimizer
+    key, k_sample, k_v, k_pi = jax.random.split(_key(st.key), 4)
+    seg = rb.sample(st.replay, k_sample, c.batch_size)  # [B, ...]
+    g = losses.critic_targets(
+        nets,
+        st.target_policy,
+        st.target_critic,
+        seg,
+        k_v,
+        c.num_value_samples,
+        c.discount,
+        c.retrace_lambda,
+    )  # [B, L, K]
+    (loss_q, aux_q), grad_q = jax.value_and_grad(losses.critic_loss, has_aux=True)(
+        st.critic, nets, seg, g
+    )
+    obs = seg.obs[:, : c.segment_length]  # [B, L, O]
+    (loss_pi, aux_pi), grad_pi = jax.value_and_grad(losses.policy_loss, has_aux=True)(
+        st.policy, st.critic, nets, obs, k_pi, c.entropy_alpha
+    )
+    upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
+    upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
+    critic, policy = optax.apply_updates(st.critic, upd_q), optax.apply_updates(st.policy, upd_pi)
+    step = st.learner_step + 1
+    if c.target_update == "hard":
+        t_pi = losses.hard_target_update(policy, st.target_policy, step, c.target_update_period)
+        t_q = losses.hard_target_update(critic, st.target_critic, step, c.target_update_period)
+    else:
+        t_pi = losses.polyak_target_update(policy, st.target_policy, c.polyak_tau)
+        t_q = losses.polyak_target_update(critic, st.target_critic, c.polyak_tau)
+    st = st.replace(
+        policy=policy,
+        critic=critic,
+        target_policy=t_pi,
+        target_critic=t_q,
+        policy_opt=policy_opt,
+        critic_opt=critic_opt,
+        learner_step=step,
+        key=jax.random.key_data(key),
+    )
+    metrics = {
+        "critic_loss": loss_q,
+        "policy_loss": loss_pi,
+        "mean_q": aux_q["mean_q"],
+        "mean_std": aux_pi["mean_std"],
+    }
+    return st, metrics
+
+
+_LEARNER_KEYS = ("critic_loss", "policy_loss", "mean_q", "mean_std")
+
+
+def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
+    """Spend the accumulated U budget: floor(budget) vmapped updates (same count for all lanes)."""
+    c = parts.config
+    min_steps = parts.env.episode_steps if c.min_replay_steps is None else c.min_replay_steps
+    ready = st.env_steps[0] >= min_steps  # lanes advance in lock-step
+    budget = jnp.where(ready, st.update_budget + c.learner_steps_per_env_step, st.update_budget)
+    n = jnp.floor(budget[0]).astype(jnp.int32)
+    st = st.replace(update_budget=budget - n.astype(budget.dtype))
+
+    def body(_, carry):
+        s, a = carry
+        s, m = jax.vmap(lambda x: learner_update(parts, x))(s)
+        a = {k: a[k] + m[k] for k in _LEARNER_KEYS} | {"count": a["count"] + 1}
+        return s, a
+
+    return jax.lax.fori_loop(0, n, body, (st, acc))
+
+
+def _chunk_step(parts: Parts, carry, _):
+    st, acc = carry
+    st, record = jax.vmap(lambda s: act_step(parts, s))(st)
+    done = st.actor.step_in_episode[0] == parts.env.episode_steps  # lock-step lanes
+    st = jax.lax.cond(done, jax.vmap(lambda s: end_episode(parts, s)), lambda s: s, st)
+    st, acc = _learn(parts, st, acc)
+    return (st, acc), record
+
+
+def make_train_chunk(
+    config: AgentConfig, env: EnvFns, num_steps: int, name: str = "train_chunk"
+) -> Callable[[TrainState, jax.Array], tuple[TrainState, dict[str, Any]]]:
+    """Jitted `train_chunk(state, key) -> (state, metrics)` advancing every lane by N steps.
+
+    `key` is folded into every lane's own key (so lane i alone equals lane i in a batch). The
+    state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
+    `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
+    [E] scalars: critic_loss, policy_loss, mean_q, mean_std (means over this chunk's updates, 0 if
+    none), updates (this chunk), learner_steps, env_steps, learner_steps_per_env_step (setting).
+    """
+    if num_steps < 1:
+        raise ValueError(f"num_steps={num_steps}: need >= 1")
+    parts = build(config, env)
+
+    def chunk(state: TrainState, key: jax.Array):
+        TRACE_COUNTS[name] += 1
+        salt = jax.random.bits(key, (), jnp.uint32)
+        fold = jax.vmap(lambda k: jax.random.key_data(jax.random.fold_in(_key(k), salt)))
+        state = state.replace(key=fold(state.key))
+        e = state.env_steps.shape[0]
+        acc = {k: jnp.zeros((e,)) for k in _LEARNER_KEYS} | {"count": jnp.zeros((), jnp.int32)}
+        step = lambda carry, x: _chunk_step(parts, carry, x)
+        (state, acc), records = jax.lax.scan(step, (state, acc), None, length=num_steps)
+        records = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), records)  # [E, N, ...]
+        count = acc["count"]
+        learner = {k: acc[k] / jnp.maximum(count, 1) for k in _LEARNER_KEYS}
+        learner |= {
+            "updates": jnp.full((e,), count),
+            "learner_steps": state.learner_step,
+            "env_steps": state.env_steps,
+            "learner_steps_per_env_step": jnp.full((e,), config.learner_steps_per_env_step),
+        }
+        return state, records | {"learner": learner}
+
+    return jax.jit(chunk, donate_argnums=0)
+
+
+class WallClockPacer:
+    """Host-side pacer: sleep so that each control step takes at least `control_dt` seconds.
+
+    Off by default (`enabled=False`): simulation runs as fast as it can and the learner's work per
+    robot second is fixed by U anyway. `wait(num_steps)` blocks until num_steps * control_dt have
+    passed since the previous call (or construction) and returns the seconds slept.
+    """
+
+    def __init__(self, control_dt: float = 0.025, enabled: bool = False):
+        if control_dt <= 0:
+            raise ValueError(f"control_dt={control_dt}: need > 0")
+        self.control_dt, self.enabled = control_dt, enabled
+        self._last = time.monotonic()
+
+    def wait(self, num_steps: int) -> float:
+        slept = 0.0
+        if self.enabled:
+            slept = max(0.0, self._last + num_steps * self.control_dt - time.monotonic())
+            time.sleep(slept)
+        self._last = time.monotonic()
+        return slept

@@ -1,0 +1,97 @@
+"""SAC-X learner losses: Retrace critic regression and SVG(0) policy improvement (SACX.md 2-3, 7.1).
+
+Shape letters: B batch of segments, L segment length, N samples for V', K intentions, A actions,
+O observation size.
+
+Critic (SAC-X): for every replayed transition and EVERY intention k,
+    L_Q = mean_{b,t,k} (Q_k(s_bt, clip(a_bt); phi) - sg(Q_ret_{k,bt}))^2,
+with Q_ret from `retrace.retrace` using the target networks (theta', phi'):
+    V'_k(s) = 1/N sum_n Q'_k(s, clip(a^(n))),  a^(n) ~ pi_theta'(.|s, k),
+    log_rho_k = log pi_theta'(a_raw | s, k) - log b(a_raw | s)   (a_raw unclipped, SACX.md 10).
+Episode ends are truncations (time limit): discount is gamma everywhere and segments never cross
+episodes, so the last state is bootstrapped, never treated as terminal.
+
+Policy (seed, eq. "policy_improve"; SVG(0), Heess et al. 2015): every intention on the states
+visited by all intentions, one reparameterised sample a_k = mu_k(s) + sigma_k(s) eps per state,
+    L_pi = -mean_{b,t,k} [Q_k(s_bt, clip(a_k); sg(phi)) - alpha log pi_theta(a_k | s_bt, k)],
+with the online critic, frozen (the seed prints -alpha log pi: maximise Q + alpha H).
+"""
+
+import functools
+
+import jax
+import jax.numpy as jnp
+
+from hebijax.replay import Segment
+from hebijax.sacx.networks import Networks, Params, gaussian_log_prob
+from hebijax.sacx.retrace import retrace
+
+
+def _sample_actions(key: jax.Array, mean: jax.Array, std: jax.Array, n: int) -> jax.Array:
+    """n reparameterised Gaussian samples: mean, std [..., A] -> [n, ..., A]."""
+    eps = jax.random.normal(key, (n, *mean.shape))
+    return mean + std * eps
+
+
+def critic_targets(
+    nets: Networks,
+    target_policy: Params,
+    target_critic: Params,
+    seg: Segment,
+    key: jax.Array,
+    num_samples: int,
+    discount: float,
+    lambda_: float,
+) -> jax.Array:
+    """Retrace targets for all intentions: Segment of B segments -> G [B, L, K] (no gradient)."""
+    mean, std = nets.policy_apply(target_policy, seg.obs)  # [B, L+1, K, A]
+    length = seg.action.shape[1]
+    log_pi = gaussian_log_prob(mean[:, :length], std[:, :length], seg.action[:, :, None, :])
+    log_rho = log_pi - seg.log_b[..., None]  # [B, L, K]
+    a_n = _sample_actions(key, mean[:, 1:], std[:, 1:], num_samples)  # [N, B, L, K, A]
+    obs_n = jnp.broadcast_to(seg.obs[None, :, 1:], (num_samples, *seg.obs[:, 1:].shape))
+    v_tp1 = jnp.mean(nets.critic_apply_per_head(target_critic, obs_n, a_n), axis=0)  # [B, L, K]
+    q_t = nets.critic_apply(target_critic, seg.obs[:, :length], seg.action)  # [B, L, K]
+    disc = jnp.full(q_t.shape, discount, q_t.dtype)  # [B, L, K]
+    one = functools.partial(retrace, lambda_=lambda_)  # [L] per (segment, intention)
+    per_seq = jax.vmap(jax.vmap(one, in_axes=1, out_axes=1))  # over B, then K
+    g = per_seq(q_t, v_tp1, seg.rewards, disc, log_rho)  # [B, L, K]
+    return jax.lax.stop_gradient(g)
+
+
+def critic_loss(
+    critic: Params, nets: Networks, seg: Segment, targets: jax.Array
+) -> tuple[jax.Array, dict[str, jax.Array]]:
+    """Mean squared Retrace error over batch, time and intentions; aux: mean online Q."""
+    length = seg.action.shape[1]
+    q = nets.critic_apply(critic, seg.obs[:, :length], seg.action)  # [B, L, K]
+    loss = jnp.mean(jnp.square(q - jax.lax.stop_gradient(targets)))
+    return loss, {"mean_q": jnp.mean(q)}
+
+
+def policy_loss(
+    policy: Params,
+    critic: Params,
+    nets: Networks,
+    obs: jax.Array,
+    key: jax.Array,
+    alpha: float,
+) -> tuple[jax.Array, dict[str, jax.Array]]:
+    """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen."""
+    mean, std = nets.policy_apply(policy, obs)  # [..., K, A]
+    action = mean + std * jax.random.normal(key, mean.shape)  # [..., K, A]
+    log_pi = gaussian_log_prob(mean, std, action)  # [..., K]
+    q = nets.critic_apply_per_head(jax.lax.stop_gradient(critic), obs, action)  # [..., K]
+    loss = -jnp.mean(q - alpha * log_pi)
+    return loss, {"mean_std": jnp.mean(std), "mean_log_pi": jnp.mean(log_pi)}
+
+
+def hard_target_update(online: Params, target: Params, step: jax.Array, period: int) -> Params:
+    """theta' <- theta when step % period == 0 (step counts learner updates done, from 1)."""
+    copy = jnp.equal(jnp.mod(step, period), 0)
+    return jax.tree.map(lambda o, t: jnp.where(copy, o, t), online, target)
+
+
+def polyak_target_update(online: Params, target: Params, tau: float) -> Params:
+    """theta' <- (1 - tau) theta' + tau theta."""
+    return jax.tree.map(lambda o, t: (1.0 - tau) * t + tau * o, online, target)
