@@ -122,3 +122,16 @@ def split_cli(argv: Sequence[str]) -> tuple[str | None, list[tuple[str, str]], d
         else:
             flags[name] = value
     return spec, overrides, flags
+
+
+def parse_arg(arg: str | None, names: tuple[str, ...], defaults: tuple[str, ...]) -> dict[str, str]:
+    """An experiment's ``:arg`` text, comma-separated positional values with named meanings.
+
+    ``parse_arg("daisy4,walk_forward", ("creature", "task"), ("daisy4", "stand_upright"))`` ->
+    ``{"creature": "daisy4", "task": "walk_forward"}``; missing trailing values take the defaults.
+    """
+    values = [v.strip() for v in arg.split(",")] if arg else []
+    if len(values) > len(names):
+        raise ConfigError(f"config arg {arg!r}: expected at most {len(names)} values {names}")
+    values += list(defaults[len(values) :])
+    return dict(zip(names, values, strict=True))

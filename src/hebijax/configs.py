@@ -1,0 +1,142 @@
+"""Shared experiment defaults: the one set of hyper-parameters every experiment composes.
+
+``base_config()`` returns a ConfigDict whose ``agent`` and ``env`` sections are generated from the
+frozen dataclasses ``hebijax.sacx.agent.AgentConfig`` and ``hebijax.env.EnvConfig`` (their defaults
+are the paper's / SACX.md's values), so no default is written twice. Experiment files in
+``experiments/`` only compose: they pick creature, tasks, scheduler and budget. ``validate(cfg)``
+turns a config into checked objects or raises ``ConfigError`` naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+
+import ml_collections
+from ml_collections import config_dict
+
+from hebijax.config import ConfigError
+
+FAMILIES = (
+    "single_task",
+    "multi_task",
+    "reach_target",
+    "rough_terrain",
+    "skates",
+    "real_robot",
+    "quickstart",
+    "tiny",
+)
+TERRAINS = ("flat", "pedestals")
+# AgentConfig fields that are derived from the run (not user settings).
+_AGENT_DERIVED = ("total_env_steps", "obs_offset", "obs_scale")
+
+
+def _field_default(field: dataclasses.Field):
+    """A ConfigDict value for a dataclass field: its default, or a typed placeholder for None."""
+    default = field.default
+    if default is not None:
+        return default
+    hint = field.type
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if isinstance(hint, types.UnionType | typing._UnionGenericAlias) and len(args) == 1:
+        return config_dict.placeholder(args[0])
+    return None
+
+
+def section_from_dataclass(cls, exclude=()) -> ml_collections.ConfigDict:
+    fields = [f for f in dataclasses.fields(cls) if f.name not in exclude]
+    return ml_collections.ConfigDict({f.name: _field_default(f) for f in fields})
+
+
+def base_config() -> ml_collections.ConfigDict:
+    """The defaults; see the module docstring. Budgets are in episodes (800 steps = 20 s)."""
+    from hebijax.env import EnvConfig
+    from hebijax.sacx.agent import AgentConfig
+
+    c = ml_collections.ConfigDict()
+    c.family = "single_task"  # which paper table the run belongs to (report grouping)
+    c.variant = ""  # e.g. "sac_q" / "baseline" (reach_target), "single" / "multi" (skates)
+    c.creature = "daisy4"
+    c.terrain = "flat"  # "flat" | "pedestals"
+    c.tasks = "stand_upright"  # comma-separated task names; SAC-Q's main task is the last
+    c.h_lift = 0.05  # m: r_lift = min(1, h / h_lift); 1.0 is the paper's literal min(1, h)
+    c.seed = 0
+    c.num_seeds = 3  # independent lanes, vmapped side by side
+    c.budget_episodes = 60
+    c.chunk_episodes = 1  # episodes per jitted chunk (host work happens between chunks)
+    c.realtime = False  # sleep the host loop to 25 ms per control step (demos, hardware)
+    c.eval = ml_collections.ConfigDict({"window": 10, "success_rate": 0.5})
+    c.log = ml_collections.ConfigDict(
+        {"checkpoint_every_chunks": 1, "keep_checkpoints": 3, "tensorboard": True}
+    )
+    c.env = section_from_dataclass(EnvConfig)
+    c.agent = section_from_dataclass(AgentConfig, exclude=_AGENT_DERIVED)
+    c.agent.scheduler = "fixed"
+    return c
+
+
+def task_names(cfg) -> tuple[str, ...]:
+    return tuple(t.strip() for t in cfg.tasks.split(",") if t.strip())
+
+
+def _positive_int(cfg, name: str) -> None:
+    value = cfg[name]
+    if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+        raise ConfigError(f"config.{name}={value!r}: must be an integer >= 1")
+
+
+def _dataclass_from_section(cls, section, prefix: str, **extra):
+    """Build and validate a frozen dataclass; its ValueErrors become ConfigErrors on `prefix`."""
+    values = dict(section.to_dict()) | extra
+    for f in dataclasses.fields(cls):
+        if isinstance(values.get(f.name), list):
+            values[f.name] = tuple(values[f.name])
+    try:
+        obj = cls(**values)
+        return obj.validate() if hasattr(obj, "validate") else obj
+    except (ValueError, TypeError) as err:
+        message = str(err).replace(f"{cls.__name__}.", f"config.{prefix}.")
+        raise ConfigError(message.splitlines()[0]) from None
+
+
+def validate(cfg) -> dict:
+    """Check every field; returns the built pieces: creature, tasks, env and agent configs."""
+    from hebijax import creatures, tasks
+    from hebijax.env import EnvConfig
+    from hebijax.sacx.agent import AgentConfig
+
+    if cfg.family not in FAMILIES:
+        raise ConfigError(f"config.family={cfg.family!r}: allowed {FAMILIES}")
+    if cfg.creature not in creatures.names():
+        raise ConfigError(f"config.creature={cfg.creature!r}: known creatures {creatures.names()}")
+    if cfg.terrain not in TERRAINS:
+        raise ConfigError(f"config.terrain={cfg.terrain!r}: allowed {TERRAINS}")
+    for name in ("num_seeds", "budget_episodes", "chunk_episodes"):
+        _positive_int(cfg, name)
+    if cfg.seed < 0:
+        raise ConfigError(f"config.seed={cfg.seed!r}: must be >= 0")
+    if not 0 < cfg.h_lift <= 1.0:
+        raise ConfigError(f"config.h_lift={cfg.h_lift!r}: must be in (0, 1] m")
+    if not isinstance(cfg.eval.window, int) or cfg.eval.window < 1:
+        raise ConfigError(f"config.eval.window={cfg.eval.window!r}: must be an integer >= 1")
+    if not 0 < cfg.eval.success_rate <= 1:
+        raise ConfigError(f"config.eval.success_rate={cfg.eval.success_rate!r}: must be in (0, 1]")
+    creature = creatures.load(cfg.creature, terrain=cfg.terrain)
+    names = task_names(cfg)
+    try:
+        tasks.validate_tasks(names, creature.spec.n_feet, cfg.creature)
+    except ValueError as err:
+        raise ConfigError(f"config.tasks={cfg.tasks!r}: {err}") from None
+    if cfg.agent.scheduler == "fixed" and len(names) != 1:
+        raise ConfigError(
+            f"config.agent.scheduler='fixed' runs one task but config.tasks has {len(names)}: "
+            "use 'sac_u' or 'sac_q' for several"
+        )
+    env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
+    total_steps = cfg.budget_episodes * env_cfg.episode_steps
+    agent_cfg = _dataclass_from_section(
+        AgentConfig, cfg.agent, "agent", total_env_steps=total_steps
+    )
+    return {"creature": creature, "tasks": names, "env": env_cfg, "agent": agent_cfg}
