@@ -1,0 +1,47 @@
+"""Atomic, resumable checkpoints of the whole run state with orbax.
+
+A checkpoint holds every lane's `TrainState` (parameters, optimiser states, target networks, replay,
+scheduler, env states, actor carry, raw RNG key data) plus a JSON item of host counters. orbax
+writes into ``<step>.orbax-checkpoint-tmp`` and renames it atomically when complete, so a process
+killed mid-save leaves the previous checkpoint as the latest restorable one.
+"""
+
+from __future__ import annotations
+
+import pathlib
+
+import orbax.checkpoint as ocp
+
+
+class Checkpointer:
+    def __init__(self, directory: pathlib.Path, keep: int):
+        if keep < 1:
+            raise ValueError(f"config.log.keep_checkpoints={keep}: must be >= 1")
+        options = ocp.CheckpointManagerOptions(
+            max_to_keep=keep,
+            enable_async_checkpointing=False,  # the next chunk donates the state's buffers
+            cleanup_tmp_directories=True,
+            create=True,
+        )
+        self._manager = ocp.CheckpointManager(pathlib.Path(directory).absolute(), options=options)
+
+    def latest_step(self) -> int | None:
+        return self._manager.latest_step()
+
+    def save(self, step: int, state, host: dict) -> bool:
+        args = ocp.args.Composite(state=ocp.args.StandardSave(state), host=ocp.args.JsonSave(host))
+        saved = self._manager.save(step, args=args)
+        self._manager.wait_until_finished()
+        return saved
+
+    def restore(self, abstract_state, step: int | None = None):
+        """(state, host) of `step` (default: latest) into the shapes of `abstract_state`."""
+        step = self.latest_step() if step is None else step
+        args = ocp.args.Composite(
+            state=ocp.args.StandardRestore(abstract_state), host=ocp.args.JsonRestore()
+        )
+        restored = self._manager.restore(step, args=args)
+        return restored.state, restored.host
+
+    def close(self) -> None:
+        self._manager.close()

@@ -1,0 +1,178 @@
+"""From a validated config to the learner's pieces: the hebijax env as `EnvFns`, lanes, records.
+
+Shape letters: E lanes, N control steps per chunk, K tasks, A actions, O observation size.
+
+`make_env_fns` adapts `hebijax.env` (physical actions d in [δmin, δmax], proprioceptive estimates)
+to the learner's interface (actions in [-1, 1], rewards [K] of every task, a flat float `info`).
+Rewards are computed from the `Proprio` estimates only; the privileged simulator quantities are
+passed through `info` under `privileged/<name>` for the evaluation protocol and never reach the
+learner's inputs. `sequence_records` turns a chunk's per-step records into the protocol's
+per-sequence records on the host.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from hebijax import env as henv
+from hebijax import rewards, tasks
+from hebijax.evaluate import SequenceRecord
+from hebijax.sacx import agent
+from hebijax.sacx.types import EnvFns
+
+# Fixed observation scaling (obs - offset) * scale per named slice of `env.obs_layout`: the
+# temperatures (°C, ~30-155) are centred on the 32 °C ambient and scaled by 1/50; every other
+# observation is already O(1) in rad, rad/s or m.
+TEMPERATURE_OFFSET_C = 32.0
+TEMPERATURE_SCALE = 1.0 / 50.0
+
+
+def _flatten_info(info: dict[str, Any]) -> dict[str, jax.Array]:
+    flat = {}
+    for key, value in info.items():
+        if isinstance(value, dict):
+            flat |= {f"{key}/{k}": jnp.asarray(v, jnp.float32) for k, v in value.items()}
+        else:
+            flat[key] = jnp.asarray(value, jnp.float32)
+    return flat
+
+
+def make_env_fns(creature, env_config, task_names: tuple[str, ...], h_lift: float) -> EnvFns:
+    """The hebijax robot env behind the learner's `EnvFns` interface (docs/CONTRACTS.md)."""
+    spec = creature.spec
+    low = jnp.asarray(spec.action_low, jnp.float32)  # [A]
+    high = jnp.asarray(spec.action_high, jnp.float32)  # [A]
+
+    def reset(key):
+        state, obs, _ = henv.reset(creature, env_config, key)
+        return state, obs
+
+    def step(state, action):
+        d = low + 0.5 * (action + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax]
+        state, obs, proprio, info = henv.step(creature, env_config, state, d)
+        r = rewards.task_rewards(task_names, proprio, h_lift=h_lift)  # [K]
+        terms = rewards.reward_terms(proprio, h_lift=h_lift)
+        return state, obs, r, _flatten_info(info) | terms
+
+    return EnvFns(
+        reset=reset,
+        step=step,
+        obs_dim=henv.obs_dim(creature, env_config),
+        act_dim=spec.act_dim,
+        num_tasks=len(task_names),
+        episode_steps=env_config.episode_steps,
+        sequence_steps=env_config.sequence_steps,
+    )
+
+
+def observation_scaling(creature, env_config) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Per-feature (offset, scale) from the named observation layout."""
+    layout = henv.obs_layout(creature, env_config)
+    dim = henv.obs_dim(creature, env_config)
+    offset, scale = np.zeros(dim), np.ones(dim)
+    for name, sl in layout.items():
+        if "temp" in name:
+            offset[sl], scale[sl] = TEMPERATURE_OFFSET_C, TEMPERATURE_SCALE
+    return tuple(map(float, offset)), tuple(map(float, scale))
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """Everything a run needs, built once from a validated config."""
+
+    creature: Any
+    task_names: tuple[str, ...]
+    env_config: Any
+    agent_config: agent.AgentConfig
+    env_fns: EnvFns
+    num_lanes: int
+    seed: int
+    chunk_steps: int
+
+    def init_state(self) -> agent.TrainState:
+        keys = jax.random.split(jax.random.key(self.seed), self.num_lanes)  # [E]
+        return agent.init(self.agent_config, self.env_fns, keys)
+
+    @functools.cached_property
+    def train_chunk(self):
+        return agent.make_train_chunk(self.agent_config, self.env_fns, self.chunk_steps)
+
+    def chunk_key(self, chunk_index: int) -> jax.Array:
+        """The key of chunk i: a pure function of (seed, i), so a resumed run replays exactly."""
+        return jax.random.fold_in(jax.random.key(self.seed + 1_000_003), chunk_index)
+
+
+def build(cfg, built: dict) -> Experiment:
+    """`built` is `configs.validate(cfg)`: creature, tasks, env and agent configs."""
+    creature, names, env_cfg = built["creature"], built["tasks"], built["env"]
+    env_cfg = dataclasses.replace(env_cfg, use_target="reach_target" in names)
+    env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift)
+    offset, scale = observation_scaling(creature, env_cfg)
+    agent_cfg = dataclasses.replace(built["agent"], obs_offset=offset, obs_scale=scale)
+    agent_cfg.validate_for_env(env_fns)
+    return Experiment(
+        creature=creature,
+        task_names=names,
+        env_config=env_cfg,
+        agent_config=agent_cfg,
+        env_fns=env_fns,
+        num_lanes=cfg.num_seeds,
+        seed=cfg.seed,
+        chunk_steps=cfg.chunk_episodes * env_cfg.episode_steps,
+    )
+
+
+def task_metric(task: str, stats: tasks.SequenceStats, n_feet: int) -> float:
+    """The task's physical measure on one sequence (reported as e.g. the final walk velocity)."""
+    spec = tasks.task_spec(task, n_feet)
+    if spec.kind == "walk":
+        return float(spec.direction[0] * stats.mean_vx + spec.direction[1] * stats.mean_vy)
+    if spec.kind == "turn":
+        return float(spec.turn * stats.mean_yaw_rate)
+    if spec.kind == "lift":
+        return float(stats.mean_foot_height[spec.foot - 1])
+    if spec.kind == "stand":
+        return float(stats.mean_speed)
+    return float(stats.reward_sum) / max(stats.num_steps, 1)
+
+
+def sequence_records(
+    records: dict, lane: int, task_names: tuple[str, ...], sequence_steps: int, creature_name: str
+) -> list[SequenceRecord]:
+    """Per-sequence protocol records of one lane from a chunk's per-step records (host numpy).
+
+    Only complete sequences are returned (chunks are aligned to episodes). Episodes are 1-based.
+    """
+    step = np.asarray(records["step_in_episode"][lane])  # [N]
+    episode = np.asarray(records["episode"][lane])  # [N]
+    intention = np.asarray(records["intention"][lane])  # [N]
+    r = np.asarray(records["rewards"][lane])  # [N, K]
+    info = {k: np.asarray(v[lane]) for k, v in records["info"].items()}
+    privileged = {k.split("/", 1)[1]: v for k, v in info.items() if k.startswith("privileged/")}
+    n_feet = sum(k.startswith("foot_height_") for k in privileged)
+    out = []
+    starts = np.flatnonzero(step % sequence_steps == 0)
+    for s in starts:
+        e = s + sequence_steps
+        if e > len(step) or episode[e - 1] != episode[s]:
+            continue
+        k = int(intention[s])
+        task = task_names[k]
+        stats = tasks.sequence_stats({n: v[s:e] for n, v in privileged.items()}, r[s:e, k])
+        out.append(
+            SequenceRecord(
+                episode=int(episode[s]) + 1,
+                sequence=int(step[s]) // sequence_steps,
+                task=task,
+                reward=float(stats.reward_sum),
+                success=bool(tasks.success(task, stats, creature_name)),
+                metric=task_metric(task, stats, n_feet),
+            )
+        )
+    return out

@@ -1,0 +1,282 @@
+"""Train SAC-X lanes on a hebijax creature, resumably.
+
+    python -m hebijax.train --config=experiments/<file>.py:<args> [--config.<field>=v ...] \
+        --workdir=DIR
+
+Writes to DIR: ``config.json`` (the resolved config), ``metrics.jsonl`` (one line per chunk: pace
+numbers and per-lane, per-intention scalars), TensorBoard events (``tb/``), ``episodes.jsonl`` (per
+lane and episode: task, return, success and metric of each sequence), ``results.json`` (the
+paper's protocol per lane and over seeds), ``report.md`` with PNG curves, and ``checkpoints/``
+(orbax, atomic, last k kept). A DIR with a checkpoint is resumed; SIGINT/SIGTERM finish the chunk
+in flight, write a checkpoint and exit cleanly. Resume is exact: chunk i's key is a pure function
+of (seed, i) and the checkpoint holds the whole state.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import signal
+import sys
+import time
+from collections.abc import Sequence
+
+import jax
+import numpy as np
+
+from hebijax import configs, evaluate
+from hebijax.checkpoint import Checkpointer
+from hebijax.config import ConfigError, apply_overrides, load_experiment, split_cli
+from hebijax.experiment import Experiment, build, sequence_records
+from hebijax.sacx.agent import WallClockPacer
+
+CONTROL_DT_S = 0.025
+RECORD_KEYS = ("rewards", "intention", "step_in_episode", "episode", "info")
+
+
+class StopRequested:
+    """SIGINT/SIGTERM set a flag; the host loop stops after the chunk in flight."""
+
+    def __init__(self):
+        self.signal: str | None = None
+
+    def __call__(self, signum, _frame):
+        self.signal = signal.Signals(signum).name
+
+    def install(self) -> None:
+        signal.signal(signal.SIGINT, self)
+        signal.signal(signal.SIGTERM, self)
+
+
+def prepare_workdir(workdir: pathlib.Path, cfg) -> None:
+    """Create DIR and write config.json; refuse a DIR that holds a run of another config."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    resolved = json.loads(cfg.to_json_best_effort())
+    path = workdir / "config.json"
+    if path.exists():
+        old = json.loads(path.read_text())
+        diff = sorted(k for k in set(old) | set(resolved) if old.get(k) != resolved.get(k))
+        if diff:
+            raise ConfigError(
+                f"--workdir={workdir}: holds a run of a different config (fields {diff}); "
+                "use another workdir"
+            )
+    path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
+
+
+def _append_jsonl(path: pathlib.Path, rows: list[dict]) -> None:
+    with open(path, "a") as f:
+        f.writelines(json.dumps(r) + "\n" for r in rows)
+
+
+def load_episode_rows(workdir: pathlib.Path, num_episodes: int) -> list[dict]:
+    """episodes.jsonl rows up to the checkpoint; rows written after it are dropped (replayed)."""
+    path = workdir / "episodes.jsonl"
+    if not path.exists():
+        return []
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line]
+    rows = [r for r in rows if r["episode"] <= num_episodes]
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return rows
+
+
+def episode_rows(new: dict[int, list[evaluate.SequenceRecord]]) -> list[dict]:
+    rows = []
+    for lane, recs in new.items():
+        for ep in sorted({r.episode for r in recs}):
+            seqs = sorted((r for r in recs if r.episode == ep), key=lambda r: r.sequence)
+            sequences = [
+                {"task": r.task, "reward": r.reward, "success": r.success, "metric": r.metric}
+                for r in seqs
+            ]
+            rows.append({"lane": lane, "episode": ep, "sequences": sequences})
+    return rows
+
+
+def records_of_lane(rows: list[dict], lane: int) -> list[evaluate.SequenceRecord]:
+    return [
+        evaluate.SequenceRecord(r["episode"], i, s["task"], s["reward"], s["success"], s["metric"])
+        for r in rows
+        if r["lane"] == lane
+        for i, s in enumerate(r["sequences"])
+    ]
+
+
+def chunk_scalars(metrics: dict, new: dict[int, list], num_lanes: int) -> dict[str, float]:
+    """Per-lane and per-intention scalars of one chunk (TensorBoard tags)."""
+    learner = jax.device_get(metrics["learner"])
+    info = jax.device_get(metrics["info"])
+    logged = ("max_winding_temp", "saturation", "nan_actions")
+    out = {}
+    for lane in range(num_lanes):
+        out |= {f"lane{lane}/learner/{k}": float(v[lane]) for k, v in learner.items()}
+        out |= {
+            f"lane{lane}/env/{k}": float(np.mean(v[lane]))
+            for k, v in info.items()
+            if k.startswith("reward/") or k in logged
+        }
+        out |= {f"lane{lane}/return_seq{r.sequence}/{r.task}": r.reward for r in new[lane]}
+    return out
+
+
+def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg, host: dict):
+    lanes = [
+        evaluate.lane_results(
+            records_of_lane(rows, lane), exp.task_names, cfg.eval.window, cfg.eval.success_rate
+        )
+        for lane in range(exp.num_lanes)
+    ]
+    meta = {
+        "creature": cfg.creature,
+        "tasks": list(exp.task_names),
+        "family": cfg.family,
+        "episodes": host["episodes"],
+        "wall_time_s": host["wall_s"],
+        "device": str(jax.devices()[0]),
+        "jax": jax.__version__,
+    }
+    return evaluate.write_results(workdir / "results.json", lanes, meta)
+
+
+def _progress(total: int, initial: int):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="ep", dynamic_ncols=True, mininterval=2.0)
+
+
+def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
+    agg = results["aggregate"]["tasks"]
+    rets = {t: v["final_metric"] for t, v in agg.items()}
+    robot_h = host["episodes"] * exp.env_config.episode_steps * CONTROL_DT_S / 3600
+    return {"robot_h": f"{robot_h:.2f}"} | {
+        t[:12]: ("—" if v is None else f"{v:.3f}") for t, v in rets.items()
+    }
+
+
+def run(cfg, built: dict, workdir: pathlib.Path) -> int:
+    """The host loop: chunks, logs, results, checkpoints, clean stop. Returns the exit code."""
+    exp = build(cfg, built)
+    prepare_workdir(workdir, cfg)
+    ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
+    if ckpt.latest_step() is not None:
+        state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+        print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
+    else:
+        state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
+    rows = load_episode_rows(workdir, host["episodes"])
+    tb = None
+    if cfg.log.tensorboard:
+        from tensorboardX import SummaryWriter
+
+        tb = SummaryWriter(str(workdir / "tb"))
+    total_chunks = math.ceil(cfg.budget_episodes / cfg.chunk_episodes)
+    stop, pacer = StopRequested(), WallClockPacer(CONTROL_DT_S, enabled=cfg.realtime)
+    stop.install()
+    bar = _progress(total_chunks * cfg.chunk_episodes, host["episodes"])
+    saved_at = ckpt.latest_step()
+    while host["chunk"] < total_chunks and stop.signal is None:
+        start = time.time()
+        state, metrics = exp.train_chunk(state, exp.chunk_key(host["chunk"]))
+        records = jax.device_get({k: metrics[k] for k in RECORD_KEYS})
+        new = {
+            lane: sequence_records(
+                records, lane, exp.task_names, exp.env_config.sequence_steps, cfg.creature
+            )
+            for lane in range(exp.num_lanes)
+        }
+        host = {
+            "chunk": host["chunk"] + 1,
+            "episodes": host["episodes"] + cfg.chunk_episodes,
+            "wall_s": host["wall_s"] + time.time() - start,
+        }
+        new_rows = episode_rows(new)
+        rows += new_rows
+        _append_jsonl(workdir / "episodes.jsonl", new_rows)
+        results = write_results(workdir, exp, rows, cfg, host)
+        env_steps = host["episodes"] * exp.env_config.episode_steps
+        pace = {
+            "chunk": host["chunk"],
+            "episodes": host["episodes"],
+            "env_steps": env_steps,
+            "robot_hours": env_steps * CONTROL_DT_S / 3600,
+            "learner_steps": float(np.mean(jax.device_get(metrics["learner"]["learner_steps"]))),
+            "wall_s": host["wall_s"],
+        }
+        scalars = chunk_scalars(metrics, new, exp.num_lanes)
+        _append_jsonl(workdir / "metrics.jsonl", [pace | scalars])
+        if tb is not None:
+            for k, v in (pace | scalars).items():
+                tb.add_scalar(k, v, env_steps)
+            tb.flush()
+        last = host["chunk"] == total_chunks
+        if last or stop.signal or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
+            ckpt.save(host["chunk"], state, host)
+            saved_at = host["chunk"]
+        bar.update(cfg.chunk_episodes)
+        bar.set_postfix(_postfix(host, results, exp))
+        pacer.wait(exp.chunk_steps)
+    bar.close()
+    if stop.signal is not None and saved_at != host["chunk"]:
+        ckpt.save(host["chunk"], state, host)
+    ckpt.close()
+    if tb is not None:
+        tb.close()
+    return _finish(workdir, stop.signal, host)
+
+
+def _finish(workdir: pathlib.Path, stopped_by: str | None, host: dict) -> int:
+    from hebijax import report
+
+    if stopped_by is not None:
+        print(
+            f"hebijax.train: {stopped_by}: checkpoint written at chunk {host['chunk']} "
+            f"({host['episodes']} episodes); rerun the same command to resume",
+            file=sys.stderr,
+        )
+        return 0
+    if (workdir / "results.json").exists():
+        report.make_report([workdir], workdir / "report.md")
+    print(f"hebijax.train: done, {host['episodes']} episodes in {host['wall_s']:.0f} s")
+    for name in (
+        "results.json",
+        "report.md",
+        "metrics.jsonl",
+        "episodes.jsonl",
+        "tb",
+        "checkpoints",
+    ):
+        print(f"  {workdir / name}")
+    return 0
+
+
+def parse_and_validate(argv: Sequence[str]):
+    """argv -> (config, built pieces, workdir); every user error is a one-line ConfigError."""
+    spec, overrides, flags = split_cli(argv)
+    if spec is None:
+        raise ConfigError("--config=experiments/<file>.py[:<args>] is required")
+    workdir = flags.pop("workdir", None)
+    if not workdir:
+        raise ConfigError("--workdir=DIR is required")
+    if flags:
+        raise ConfigError(
+            f"unknown flags {sorted(flags)}; allowed: --config, --config.<field>, --workdir"
+        )
+    cfg = load_experiment(spec)
+    apply_overrides(cfg, overrides)
+    built = configs.validate(cfg)
+    return cfg, built, pathlib.Path(workdir)
+
+
+def cli(argv: Sequence[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        cfg, built, workdir = parse_and_validate(argv)
+        return run(cfg, built, workdir)
+    except ConfigError as err:
+        print(f"hebijax.train: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(cli())
