@@ -1,0 +1,136 @@
+"""Critic targets and losses with hand-built networks whose outputs are known in closed form."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from hebijax.replay import Segment
+from hebijax.sacx import losses
+from hebijax.sacx.networks import Networks, gaussian_log_prob
+
+K = 2
+
+
+def _linear_nets():
+    """Policy N(0, 1) for both heads; critic Q_k(s, a) = (k + 1) * s[0], independent of a."""
+    w = jnp.array([1.0, 2.0])  # [K]
+
+    def policy_apply(p, obs):
+        shape = (*obs.shape[:-1], K, 1)
+        return jnp.zeros(shape), jnp.ones(shape)
+
+    critic = lambda p, obs, a: obs[..., :1] * w  # [..., K]
+    return Networks(lambda k: {}, policy_apply, lambda k: {}, critic, critic)
+
+
+def _segment(log_b_shift):
+    obs = jnp.array([[[1.0], [2.0], [3.0]]])  # [B=1, L+1=3, O=1]
+    action = jnp.array([[[0.5], [-0.5]]])  # [1, L=2, A=1]
+    log_b = gaussian_log_prob(jnp.zeros(1), jnp.ones(1), action) + log_b_shift  # [1, 2]
+    rewards = jnp.array([[[1.0, 0.0], [0.0, 1.0]]])  # [1, 2, K]
+    return Segment(
+        obs=obs,
+        action=action,
+        log_b=log_b,
+        intention=jnp.zeros((1, 2), jnp.int32),
+        rewards=rewards,
+        truncated=jnp.zeros((1, 2), bool),
+    )
+
+
+def test_critic_targets_on_policy_hand():
+    # gamma 0.5, b = pi' so c = 1; head 0: q = [1, 2], V' = [2, 3], r = [1, 0]
+    #   G1 = 0 + 0.5 * 3 = 1.5;  G0 = 1 + 0.5 * (2 + 1 * (1.5 - 2)) = 1.75
+    # head 1: q = [2, 4], V' = [4, 6], r = [0, 1]
+    #   G1 = 1 + 0.5 * 6 = 4;    G0 = 0 + 0.5 * (4 + 1 * (4 - 4)) = 2
+    g = losses.critic_targets(_linear_nets(), {}, {}, _segment(0.0), jax.random.key(0), 4, 0.5, 1.0)
+    np.testing.assert_allclose(g, [[[1.75, 2.0], [1.5, 4.0]]], rtol=1e-6)
+    # pi'/b = e^100 is truncated at 1: the same targets
+    g_hi = losses.critic_targets(
+        _linear_nets(), {}, {}, _segment(-100.0), jax.random.key(0), 4, 0.5, 1.0
+    )
+    np.testing.assert_allclose(g_hi, g, rtol=1e-6)
+
+
+def test_critic_targets_off_policy_hand():
+    # b = e^100 pi': c ~ 0, one-step targets G_j = r_j + gamma V'(s_{j+1})
+    # head 0: [1 + 0.5 * 2, 0 + 0.5 * 3] = [2, 1.5]; head 1: [0 + 0.5 * 4, 1 + 0.5 * 6] = [2, 4]
+    g = losses.critic_targets(
+        _linear_nets(), {}, {}, _segment(100.0), jax.random.key(0), 4, 0.5, 1.0
+    )
+    np.testing.assert_allclose(g, [[[2.0, 2.0], [1.5, 4.0]]], rtol=1e-6)
+
+
+def test_critic_loss_hand():
+    # Q on s = [1, 2]: head 0 [1, 2], head 1 [2, 4]; targets [[1.75, 2], [1.5, 4]]
+    # errors (t, k): (0,0) -0.75, (0,1) 0, (1,0) 0.5, (1,1) 0 -> (0.5625 + 0.25) / 4 = 0.203125
+    targets = jnp.array([[[1.75, 2.0], [1.5, 4.0]]])
+    loss, aux = losses.critic_loss({}, _linear_nets(), _segment(0.0), targets)
+    np.testing.assert_allclose(loss, 0.203125, rtol=1e-6)
+    np.testing.assert_allclose(aux["mean_q"], (1 + 2 + 2 + 4) / 4, rtol=1e-6)
+
+
+def _quadratic_nets(centres):
+    """Policy: mean = p['m'] [K, A], std = exp(p['s']) [K, A]; Q_k(s, a) = -(a - c_k)^2 * p['w']."""
+
+    def policy_apply(p, obs):
+        shape = (*obs.shape[:-1], *p["m"].shape)
+        return jnp.broadcast_to(p["m"], shape), jnp.broadcast_to(jnp.exp(p["s"]), shape)
+
+    def per_head(q, obs, actions):  # actions [..., K, A]
+        return -jnp.sum(jnp.square(actions - centres), axis=-1) * q["w"]
+
+    shared = lambda q, obs, a: per_head(
+        q, obs, jnp.broadcast_to(a[..., None, :], (*a.shape[:-1], K, a.shape[-1]))
+    )
+    return Networks(lambda k: {}, policy_apply, lambda k: {}, shared, per_head)
+
+
+def test_policy_gradient_moves_each_head_to_its_own_optimum():
+    centres = jnp.array([[-0.5], [0.5]])  # [K, A]
+    nets = _quadratic_nets(centres)
+    p = {"m": jnp.zeros((K, 1)), "s": jnp.log(jnp.full((K, 1), 0.3))}
+    q = {"w": jnp.ones(())}
+    obs = jnp.zeros((16, 3, 1))
+    grad = jax.jit(jax.grad(lambda p, k: losses.policy_loss(p, q, nets, obs, k, 0.0)[0]))
+    for i in range(200):
+        g = grad(p, jax.random.key(i))
+        p = {"m": p["m"] - 0.5 * g["m"], "s": p["s"]}
+    np.testing.assert_allclose(p["m"], centres, atol=0.05)
+
+
+def test_policy_loss_entropy_sign_and_frozen_critic():
+    # Q = 0 (w = 0): loss = alpha * mean_k log pi(a_k); log pi = -eps^2/2 - s - log(2 pi)/2 with the
+    # reparameterised a, so d loss / d s_k = alpha * (1/K) * (-1) = -0.1 / 2 = -0.05: descending
+    # the loss raises the std (maximises entropy).
+    nets = _quadratic_nets(jnp.zeros((K, 1)))
+    p = {"m": jnp.zeros((K, 1)), "s": jnp.zeros((K, 1))}
+    q = {"w": jnp.zeros(())}
+    obs = jnp.zeros((1, 1))
+    g_pi, g_q = jax.grad(
+        lambda p, q: losses.policy_loss(p, q, nets, obs, jax.random.key(0), 0.1)[0], argnums=(0, 1)
+    )(p, q)
+    np.testing.assert_allclose(g_pi["s"], jnp.full((K, 1), -0.05), rtol=1e-6)
+    np.testing.assert_array_equal(g_q["w"], 0.0)
+
+
+def test_policy_loss_value_hand():
+    # One state, K = 2, A = 1, std = 1, mean = 0, w = 1, centres 0: a_k = eps_k,
+    # loss = -mean_k(-eps_k^2 - alpha * (-eps_k^2 / 2 - 0.918939))
+    nets = _quadratic_nets(jnp.zeros((K, 1)))
+    p = {"m": jnp.zeros((K, 1)), "s": jnp.zeros((K, 1))}
+    key = jax.random.key(5)
+    loss, _ = losses.policy_loss(p, {"w": jnp.ones(())}, nets, jnp.zeros((1,)), key, 0.2)
+    eps = np.asarray(jax.random.normal(key, (K, 1)))[:, 0]
+    expected = -np.mean(-(eps**2) - 0.2 * (-(eps**2) / 2 - 0.5 * np.log(2 * np.pi)))
+    np.testing.assert_allclose(loss, expected, rtol=1e-5)
+
+
+def test_target_updates():
+    online, target = {"a": jnp.ones(3)}, {"a": jnp.zeros(3)}
+    kept = losses.hard_target_update(online, target, jnp.array(999), 1000)
+    copied = losses.hard_target_update(online, target, jnp.array(2000), 1000)
+    np.testing.assert_array_equal(kept["a"], 0.0)
+    np.testing.assert_array_equal(copied["a"], 1.0)
+    # Polyak tau 0.1: 0.9 * 0 + 0.1 * 1 = 0.1
+    np.testing.assert_allclose(losses.polyak_target_update(online, target, 0.1)["a"], 0.1)
