@@ -68,6 +68,8 @@ class Sourced(typing.NamedTuple):
 S = Sourced
 _SIM = "[S] HEBI.md §1.3 (SIM joint.cpp)"
 _THERM = "[S] HEBI.md §3 (SIM temperature_model)"
+# HEBI.md §1.2's URDF damping/friction already sit on the MuJoCo hinge (creatures.parts).
+_NODAMP = "[E] 0: gear friction is the hinge damping/frictionloss of the MJCF [S HEBI.md §1.2]"
 
 # Per-family motor and thermal constants (HEBI.md §1.3, §2.2, §3).
 FAMILY: dict[str, dict[str, Sourced]] = {
@@ -83,7 +85,7 @@ FAMILY: dict[str, dict[str, Sourced]] = {
         "c_h": S(16.60, _THERM),
         "c_b": S(1250.0, _THERM),
         "eff_kp": S(0.25, "[S] HEBI.md §2.2 arm-kit gains A-2085-06 (X5 effort kp)"),
-        "gear_damping": S(0.1, "[S] HEBI.md §1.2 HD URDF joint damping ('tune')"),
+        "gear_damping": S(0.0, _NODAMP),
     },
     "X8": {
         "kv_rpm_per_v": S(1360.0, _SIM),
@@ -97,7 +99,7 @@ FAMILY: dict[str, dict[str, Sourced]] = {
         "c_h": S(24.12, _THERM),
         "c_b": S(2500.0, _THERM),
         "eff_kp": S(0.1, "[S] HEBI.md §2.2 Daisy kit gains18 (effort kp)"),
-        "gear_damping": S(0.5, "[S] HEBI.md §1.2 HD URDF joint damping ('tune')"),
+        "gear_damping": S(0.0, _NODAMP),
     },
 }
 
