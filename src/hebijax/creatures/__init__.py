@@ -1,0 +1,97 @@
+"""The creature zoo: HEBI modular robots built from parts, compiled for MuJoCo and MJX.
+
+`load(name, terrain)` builds the MJCF with the one builder (`builder.py`), places the default pose
+with the lowest foot point on the floor (forward kinematics), compiles it and resolves the
+`CreatureSpec` from MJCF names. The generated MJCF of each creature is checked in under
+`xml/creatures/<name>.xml` (`python -m hebijax.creatures --write-xml` regenerates it).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from mujoco import mjx
+
+from hebijax.creatures import builder, terrain, zoo
+from hebijax.creatures.design import Design
+from hebijax.creatures.spec import Creature, CreatureSpec, resolve_spec
+
+__all__ = ["Creature", "CreatureSpec", "build_xml", "creature_design", "load", "names"]
+
+_DESIGNS: dict[str, Callable[[], Design]] = {
+    "daisy6": lambda: zoo.daisy("daisy6", ("lf", "rf", "lm", "rm", "lb", "rb")),
+    "daisy4": lambda: zoo.daisy("daisy4", ("lf", "rf", "lb", "rb")),
+    "daisy3": lambda: zoo.daisy("daisy3", ("lf", "rf", "lb")),
+    "dog": zoo.dog,
+}
+
+
+def names() -> tuple[str, ...]:
+    return tuple(_DESIGNS)
+
+
+def creature_design(name: str) -> Design:
+    if name not in _DESIGNS:
+        raise ValueError(f"unknown creature {name!r}; known creatures: {names()}")
+    return _DESIGNS[name]()
+
+
+def _lowest_point(m: mujoco.MjModel, d: mujoco.MjData) -> float:
+    """Lowest z over the robot's collision geoms (spheres, capsules, boxes)."""
+    low = np.inf
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] == 0 or m.geom_conaffinity[g] == 0:
+            continue
+        pos, rot, size = d.geom_xpos[g], d.geom_xmat[g].reshape(3, 3), m.geom_size[g]
+        kind = m.geom_type[g]
+        if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            z = pos[2] - size[0]
+        elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            z = pos[2] - abs(rot[2, 2]) * size[1] - size[0]
+        else:
+            z = pos[2] - np.abs(rot[2]) @ size
+        low = min(low, z)
+    return float(low)
+
+
+def _standing_height(spec: mujoco.MjSpec, des: Design) -> tuple[float, np.ndarray]:
+    """Torso height that puts the lowest robot point at z = 0 in the default pose, and that qpos."""
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    for j in des.joints:
+        d.qpos[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j.name)]] = j.default
+    mujoco.mj_kinematics(m, d)
+    z0 = round(-_lowest_point(m, d), 6)
+    qpos = d.qpos.copy()
+    qpos[2] = z0
+    return z0, qpos
+
+
+def build_mjspec(name: str, terrain_name: str = "flat") -> mujoco.MjSpec:
+    des = creature_design(name)
+    spec = builder.build_robot(des)
+    z0, qpos = _standing_height(spec, des)
+    spec.worldbody.first_body().pos = [0.0, 0.0, z0]
+    spec.add_key(name="home", qpos=[round(float(q), 9) + 0.0 for q in qpos])
+    terrain.add_terrain(spec, terrain_name)
+    return spec
+
+
+@functools.cache
+def build_xml(name: str, terrain_name: str = "flat") -> str:
+    """The creature's MJCF text (deterministic: the checked-in xml/creatures files equal it)."""
+    spec = build_mjspec(name, terrain_name)
+    spec.compile()
+    return spec.to_xml()
+
+
+@functools.cache
+def load(name: str, terrain: str = "flat") -> Creature:
+    """Compiled creature by name; `ValueError` lists the known names / terrains."""
+    des = creature_design(name)
+    m = mujoco.MjModel.from_xml_string(build_xml(name, terrain))
+    spec = resolve_spec(m, des, terrain)
+    return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=spec)

@@ -1,0 +1,116 @@
+"""The creature zoo of the seed paper (Fig. 2 and Table 4) as `Design`s.
+
+Daisy6/4/3 follow HEBI's Daisy HRDF [S]. Dog and the bipeds are estimates [E]; every estimate is
+listed with its reason in xml/README.md. Angles in rad; mirrored (right) limbs negate the left
+limb's angles (HEBI's convention: left knees bend negative on Daisy).
+"""
+
+from __future__ import annotations
+
+import math
+
+from hebijax.creatures import parts
+from hebijax.creatures.design import (
+    Act,
+    Bracket,
+    Design,
+    Foot,
+    Joint,
+    Limb,
+    Tube,
+    mirror_joint,
+)
+
+DAISY_LINK = 0.325  # [S: daisyLeg-*.hrdf]
+DAISY_CORNER_R = 0.2375  # [S: Daisy.hrdf]
+DAISY_MIDDLE_R = 0.1875  # [S: Daisy.hrdf]
+# Daisy legs in HRDF order 1..6: (name, yaw of the mount, radius, side) [S: Daisy.hrdf].
+DAISY_LEGS = (
+    ("lf", math.pi / 6, DAISY_CORNER_R, "left"),
+    ("rf", -math.pi / 6, DAISY_CORNER_R, "right"),
+    ("lm", math.pi / 2, DAISY_MIDDLE_R, "left"),
+    ("rm", -math.pi / 2, DAISY_MIDDLE_R, "right"),
+    ("lb", 5 * math.pi / 6, DAISY_CORNER_R, "left"),
+    ("rb", -5 * math.pi / 6, DAISY_CORNER_R, "right"),
+)
+
+
+def _side(joints: list[Joint], side: str, prefix: str) -> list[Joint]:
+    named = [Joint(f"{prefix}_{j.name}", *_fields(j)) for j in joints]
+    if side == "left":
+        return named
+    return [mirror_joint(j, j.name) for j in named]
+
+
+def _fields(j: Joint) -> tuple:
+    return (j.model, j.default, j.low, j.high, j.d_low, j.d_high)
+
+
+# Daisy left-leg joints. Default pose = HEBI's stance IK seed (−0.3, −1.9) for shoulder/elbow
+# [S: CPPEX leg.cpp] with the base yaw at 0 [E]; ranges [E: HEBI.md §5]; action bounds [E].
+_DAISY_LEFT = [
+    Joint("base", "X8-9", 0.0, -0.8, 0.8, -0.4, 0.4),
+    Joint("shoulder", "X8-16", -0.3, -1.6, 1.6, -0.6, 0.6),
+    Joint("elbow", "X8-9", -1.9, -2.6, 0.5, -0.6, 0.6),
+]
+
+
+def daisy_leg(name: str, yaw: float, radius: float, side: str) -> Limb:
+    base, shoulder, elbow = _side(_DAISY_LEFT, side, name)
+    bracket = "X5HeavyLeftInside" if side == "left" else "X5HeavyRightInside"
+    c, s = math.cos(yaw), math.sin(yaw)
+    elements = (
+        Act(base),
+        Bracket(bracket),
+        Act(shoulder),
+        Tube(DAISY_LINK, math.pi),
+        Act(elbow),
+        Tube(DAISY_LINK, 0.0, end=True, collide=True),
+        Foot("sphere"),
+    )
+    return Limb(name, (radius * c, radius * s, 0.0), (0.0, 0.0, 1.0), (c, s, 0.0), elements)
+
+
+def daisy(name: str, keep: tuple[str, ...]) -> Design:
+    legs = tuple(daisy_leg(*leg) for leg in DAISY_LEGS if leg[0] in keep)
+    return Design(name, parts.DAISY_CHASSIS, legs)
+
+
+# Dog [E]: the Daisy corner legs with J1 turned to an ab/adduction axis along body x, so the legs
+# hang under the body; thigh 0.30 m, shank 0.325 m; knees point backward (foot under the hip).
+DOG_THIGH = 0.30
+DOG_HIP_X = 0.206  # hip-pitch axes at x = ±0.206 m, the Daisy corner mounts' x [D]
+DOG_HIP_Y = DAISY_CORNER_R * 0.5  # 0.119 m [D]
+_DOG_LEFT = [
+    Joint("abduct", "X8-9", 0.0, -0.6, 0.6, -0.3, 0.3),
+    Joint("hip", "X8-16", 0.7, -1.6, 1.6, -0.6, 0.6),
+    Joint("knee", "X8-9", 1.4, -0.5, 2.6, -0.6, 0.6),
+]
+
+
+def dog_leg(name: str, front: bool, side: str) -> Limb:
+    abduct, hip, knee = _side(_DOG_LEFT, side, name)
+    sy = 1.0 if side == "left" else -1.0
+    # J1 output (0.045) + heavy bracket (0.055) lie along +x before the hip-pitch axis [S: HD].
+    x = (DOG_HIP_X if front else -DOG_HIP_X) - 0.1
+    bracket = "X5HeavyLeftOutside" if side == "left" else "X5HeavyRightOutside"
+    elements = (
+        Act(abduct),
+        Bracket(bracket),
+        Act(hip),
+        Tube(DOG_THIGH, math.pi),
+        Act(knee),
+        Tube(DAISY_LINK, 0.0, end=True, collide=True),
+        Foot("sphere"),
+    )
+    return Limb(name, (x, sy * DOG_HIP_Y, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0), elements)
+
+
+def dog() -> Design:
+    legs = (
+        dog_leg("lf", True, "left"),
+        dog_leg("rf", True, "right"),
+        dog_leg("lb", False, "left"),
+        dog_leg("rb", False, "right"),
+    )
+    return Design("dog", parts.DAISY_CHASSIS, legs)

@@ -1,0 +1,214 @@
+"""The creature zoo: specs, masses, kinematics, generated MJCF, MJX stepping and standing."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+from mujoco import mjx
+
+from hebijax import creatures
+from hebijax.creatures import __main__ as cli
+from hebijax.creatures import parts, partsxml
+from hebijax.creatures.frames import Lump, Transform, rot_x
+
+# name → (act_dim, feet, points per foot): seed paper Table 4 and appendix.
+EXPECTED = {
+    "daisy6": (18, 6, 1),
+    "daisy4": (12, 4, 1),
+    "daisy3": (9, 3, 1),
+    "dog": (12, 4, 1),
+}
+MULTI_LEGGED = ("daisy6", "daisy4", "daisy3", "dog")
+PD_KP, PD_KD = 1000.0, 5.0  # stiff test-only hold: τ = kp(α − q) − kd q̇
+
+
+def test_registry_names_and_unknown_name():
+    assert set(EXPECTED) <= set(creatures.names())
+    with pytest.raises(ValueError, match="known creatures.*daisy6"):
+        creatures.load("daisy7")
+    with pytest.raises(ValueError, match="known terrains"):
+        creatures.load("daisy4", terrain="lava")
+
+
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_dimensions(name):
+    s = creatures.load(name).spec
+    act, feet, points = EXPECTED[name]
+    assert (s.act_dim, s.n_feet, s.points_per_foot) == (act, feet, points)
+    assert len(s.foot_site_ids) == feet and all(len(f) == points for f in s.foot_site_ids)
+    for field in ("joint_names", "hebi_models", "joint_qpos_adr", "joint_dof_adr", "actuator_ids"):
+        assert len(getattr(s, field)) == act, field
+    assert len(s.imu_site_ids) == act
+    assert len(s.init_qpos) == creatures.load(name).mj_model.nq
+
+
+def test_tube_mass_hand_values():
+    # 0.4·(0.325 + 0.03) + 0.26 = 0.142 + 0.26 = 0.402 kg (HEBI.md §4)
+    assert parts.tube_mass(0.325) == pytest.approx(0.402)
+    # 0.4·(0.40 + 0.03) + 0.26 = 0.172 + 0.26 = 0.432 kg
+    assert parts.tube_mass(0.40) == pytest.approx(0.432)
+
+
+def test_lump_parallel_axis_hand_values():
+    # Two 1 kg points at x = ±0.1 m: COM 0, iyy = izz = 2·1·0.1² = 0.02, ixx = 0.
+    lump = Lump()
+    lump.add(1.0, (0.1, 0, 0), np.zeros((3, 3)))
+    lump.add(1.0, (-0.1, 0, 0), np.zeros((3, 3)))
+    m, c, inertia = lump.total()
+    assert m == 2.0 and np.allclose(c, 0)
+    assert np.allclose(np.diag(inertia), [0.0, 0.02, 0.02])
+    # A part rotated 90° about x swaps its iyy and izz: diag(1, 2, 3) → diag(1, 3, 2).
+    lump = Lump()
+    lump.add_part(Transform.of((0, 0, 0), rot_x(np.pi / 2)), 1.0, (0, 0, 0), (1, 2, 3, 0, 0, 0))
+    assert np.allclose(np.diag(lump.total()[2]), [1, 3, 2])
+
+
+def test_daisy_masses():
+    # HRDF: leg 0.48+0.215+0.50+0.402+0.48+0.402+0.06 = 2.539 kg; 6·2.539 + 5.0 = 20.234 kg.
+    assert creatures.load("daisy6").spec.mass_kg == pytest.approx(20.234, abs=1e-6)
+    assert 0.9 * 20.0 <= creatures.load("daisy6").spec.mass_kg <= 1.1 * 21.0
+    # Daisy4: 4·2.539 + 5 = 15.156; Daisy3: 3·2.539 + 5 = 12.617.
+    assert creatures.load("daisy4").spec.mass_kg == pytest.approx(15.156, abs=1e-6)
+    assert creatures.load("daisy3").spec.mass_kg == pytest.approx(12.617, abs=1e-6)
+
+
+def _kinematics(creature, qpos):
+    d = mujoco.MjData(creature.mj_model)
+    d.qpos[:] = qpos
+    mujoco.mj_kinematics(creature.mj_model, d)
+    return d
+
+
+def test_daisy_front_left_foot_at_zero_pose():
+    # HEBI.md §5 [D]: at q = 0 the front-left foot is 0.65 m radially beyond the 0.2375 m mount at
+    # 30°, 0.0425 m to the leg's left... composed: (0.790, 0.407, 0.100) in the body frame.
+    c = creatures.load("daisy6")
+    qpos = np.array(c.spec.init_qpos)
+    qpos[7:] = 0.0
+    d = _kinematics(c, qpos)
+    torso = d.xpos[c.spec.torso_body_id]
+    foot = d.site_xpos[c.spec.foot_site_ids[0][0]] - torso
+    assert np.allclose(foot, [0.790, 0.407, 0.100], atol=1e-3)
+
+
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_default_pose_touches_floor(name):
+    c = creatures.load(name)
+    d = _kinematics(c, np.array(c.spec.init_qpos))
+    m = c.mj_model
+    np.testing.assert_allclose(d.qpos[list(c.spec.joint_qpos_adr)], c.spec.default_pose)
+    lowest = creatures._lowest_point(m, d)
+    assert abs(lowest) < 1e-5
+    # The lowest foot reference point sits one foot radius (spheres) or on the floor (plates).
+    feet_z = [d.site_xpos[i][2] for f in c.spec.foot_site_ids for i in f]
+    assert min(feet_z) < 0.05
+
+
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_spec_consistent_with_model(name):
+    c = creatures.load(name)
+    m, s = c.mj_model, c.spec
+    hash(s)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.name = "x"  # type: ignore[misc]
+    for i, a in enumerate(s.actuator_ids):
+        joint = m.actuator_trnid[a, 0]
+        assert m.jnt_qposadr[joint] == s.joint_qpos_adr[i]
+        assert m.jnt_dofadr[joint] == s.joint_dof_adr[i]
+        assert m.actuator_gear[a, 0] == 1.0 and not m.actuator_ctrllimited[a]
+        assert m.actuator_biastype[a] == 0 and m.actuator_gainprm[a, 0] == 1.0
+    alpha, lo, hi = map(np.array, (s.default_pose, s.action_low, s.action_high))
+    assert np.all(alpha + lo >= np.array(s.joint_range_low) - 1e-9)
+    assert np.all(alpha + hi <= np.array(s.joint_range_high) + 1e-9)
+    assert set(s.hebi_models) <= {"X5-4", "X5-9", "X8-9", "X8-16"}
+    assert s.torso_module_body_ids and all(
+        m.body_parentid[b] == s.torso_body_id for b in s.torso_module_body_ids
+    )
+    assert m.site_bodyid[s.torso_site_id] == s.torso_body_id
+    assert np.allclose(m.site_pos[s.torso_site_id], 0) and s.root_qpos_adr == 0
+    assert s.pedestal_geom_ids == () and s.terrain == "flat"
+
+
+def test_daisy_legs_and_models():
+    s = creatures.load("daisy6").spec
+    assert s.joint_names[:3] == ("lf_base", "lf_shoulder", "lf_elbow")
+    assert s.hebi_models[:3] == ("X8-9", "X8-16", "X8-9")
+    # Six base modules (J1) sit on the chassis: their IMUs give the torso estimate.
+    assert len(s.torso_module_body_ids) == 6
+
+
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_checked_in_xml_equals_builder(name, repo_root):
+    path = repo_root / "xml" / "creatures" / f"{name}.xml"
+    assert path.read_text() == creatures.build_xml(name), (
+        "run python -m hebijax.creatures --write-xml"
+    )
+
+
+def test_checked_in_parts_equal_builder(repo_root):
+    for name, text in partsxml.all_parts_xml().items():
+        path = repo_root / "xml" / "parts" / f"{name}.xml"
+        assert path.read_text() == text, name
+        mujoco.MjModel.from_xml_string(text)
+
+
+def test_cli_json(capsys):
+    assert cli.main(["--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)}
+    assert rows["daisy6"]["act_dim"] == 18 and rows["daisy6"]["mass_kg"] == pytest.approx(20.234)
+    # Paper Table 4 obs dims (h = 2): Daisy6 244, Daisy4 166, Daisy3 127.
+    assert [rows[n]["obs_dim"] for n in ("daisy6", "daisy4", "daisy3")] == [244, 166, 127]
+
+
+def test_paper_obs_dim_hand_values():
+    # 11·12 + 2·(2 + 2·8·3 + 3) = 132 + 2·53 = 238 (Florence, Table 4)
+    assert cli.paper_obs_dim(12, 2, 8) == 238
+    # 11·16 + 2·53 = 176 + 106 = 282 (FloriArms)
+    assert cli.paper_obs_dim(16, 2, 8) == 282
+
+
+def _rollout(creature, kp, kd, steps):
+    """PD hold of the default pose for `steps` physics steps: final qpos [nq]."""
+    s, m = creature.spec, creature.mjx_model
+    alpha = jnp.asarray(s.default_pose)  # [A]
+    qa, va = jnp.asarray(s.joint_qpos_adr), jnp.asarray(s.joint_dof_adr)
+    d = mjx.make_data(m).replace(qpos=jnp.asarray(s.init_qpos))
+
+    def body(_, d):
+        return mjx.step(m, d.replace(ctrl=kp * (alpha - d.qpos[qa]) - kd * d.qvel[va]))
+
+    return jax.lax.fori_loop(0, steps, body, d).qpos
+
+
+@functools.cache
+def _jitted(name):
+    return jax.jit(functools.partial(_rollout, creatures.load(name)))
+
+
+def _roll_pitch(q):
+    w, x, y, z = q
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
+    return roll, pitch
+
+
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_mjx_steps_and_stands(name):
+    creature = creatures.load(name)
+    run = _jitted(name)
+    limp = np.asarray(run(0.0, 0.0, 400))  # 1 s, zero torque
+    assert np.isfinite(limp).all()
+    held = np.asarray(run(PD_KP, PD_KD, 800))  # 2 s of position holding
+    assert np.isfinite(held).all()
+    if name in MULTI_LEGGED:
+        h0 = creature.spec.init_qpos[2]
+        assert (h0 - held[2]) / h0 < 0.10
+        roll, pitch = _roll_pitch(held[3:7])
+        assert abs(roll) < 0.15 and abs(pitch) < 0.15

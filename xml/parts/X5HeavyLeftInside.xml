@@ -1,0 +1,20 @@
+<mujoco model="X5HeavyLeftInside">
+  <compiler angle="radian"/>
+
+  <option timestep="0.0025" iterations="4" ls_iterations="8">
+    <flag eulerdamp="disable"/>
+  </option>
+
+  <visual>
+    <global offwidth="960" offheight="720"/>
+  </visual>
+
+  <worldbody>
+    <body name="part">
+      <inertial pos="0 -0.01125 0.0275" mass="0.215" diaginertia="0.000129 0.000129 0.000129"/>
+      <geom size="0.02 0.0297122" pos="0 -0.01125 0.0275" quat="0.98121 0.192942 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.6 0.6 0.62 1" mass="0"/>
+      <site name="input"/>
+      <site name="output" pos="0 -0.0225 0.055" quat="0.707107 -0.707107 0 0"/>
+    </body>
+  </worldbody>
+</mujoco>
