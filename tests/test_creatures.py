@@ -24,13 +24,18 @@ EXPECTED = {
     "daisy4": (12, 4, 1),
     "daisy3": (9, 3, 1),
     "dog": (12, 4, 1),
+    "florence": (12, 2, 8),
+    "flori": (12, 2, 8),
+    "flori_arms": (16, 2, 8),
+    "florence_skates": (12, 2, 8),
+    "flori_skates": (12, 2, 8),
 }
 MULTI_LEGGED = ("daisy6", "daisy4", "daisy3", "dog")
 PD_KP, PD_KD = 1000.0, 5.0  # stiff test-only hold: τ = kp(α − q) − kd q̇
 
 
 def test_registry_names_and_unknown_name():
-    assert set(EXPECTED) <= set(creatures.names())
+    assert set(EXPECTED) == set(creatures.names())
     with pytest.raises(ValueError, match="known creatures.*daisy6"):
         creatures.load("daisy7")
     with pytest.raises(ValueError, match="known terrains"):
@@ -134,6 +139,29 @@ def test_spec_consistent_with_model(name):
     assert m.site_bodyid[s.torso_site_id] == s.torso_body_id
     assert np.allclose(m.site_pos[s.torso_site_id], 0) and s.root_qpos_adr == 0
     assert s.pedestal_geom_ids == () and s.terrain == "flat"
+    wheels = 4 if name.endswith("_skates") else 0  # two passive wheels per skate, two skates
+    assert len(s.wheel_qpos_adr) == len(s.wheel_dof_adr) == wheels
+    assert m.nu == s.act_dim  # wheels are passive
+
+
+def test_skate_points_ride_on_the_wheels():
+    # 4 points per wheel on its rim (radius 0.035 m), in the wheel body: they turn with it.
+    c = creatures.load("florence_skates")
+    m, s = c.mj_model, c.spec
+    wheel_bodies = {m.jnt_bodyid[j] for j in range(m.njnt) if "_wheel_" in m.joint(j).name}
+    for foot in s.foot_site_ids:
+        assert {m.site_bodyid[i] for i in foot} <= wheel_bodies
+        assert np.allclose(np.linalg.norm(m.site_pos[list(foot)], axis=1), 0.035)
+
+
+def test_plate_points_are_corners():
+    # 8 corners of the 0.20×0.10×0.01 m plate: pairwise spans 0.20, 0.10, 0.01 m.
+    c = creatures.load("florence")
+    d = _kinematics(c, np.array(c.spec.init_qpos))
+    pts = d.site_xpos[list(c.spec.foot_site_ids[0])]
+    span = np.ptp(pts, axis=0)
+    assert np.allclose(sorted(span), [0.01, 0.10, 0.20], atol=1e-6)
+    assert min(pts[:, 2]) == pytest.approx(0.0, abs=1e-6)
 
 
 def test_daisy_legs_and_models():
@@ -163,8 +191,10 @@ def test_cli_json(capsys):
     assert cli.main(["--json"]) == 0
     rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)}
     assert rows["daisy6"]["act_dim"] == 18 and rows["daisy6"]["mass_kg"] == pytest.approx(20.234)
-    # Paper Table 4 obs dims (h = 2): Daisy6 244, Daisy4 166, Daisy3 127.
-    assert [rows[n]["obs_dim"] for n in ("daisy6", "daisy4", "daisy3")] == [244, 166, 127]
+    # Paper Table 4 obs dims (h = 2).
+    paper = {"daisy6": 244, "daisy4": 166, "dog": 166, "daisy3": 127, "florence": 238}
+    paper |= {"flori": 238, "flori_arms": 282}
+    assert {n: rows[n]["obs_dim"] for n in paper} == paper
 
 
 def test_paper_obs_dim_hand_values():

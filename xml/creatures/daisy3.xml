@@ -13,7 +13,7 @@
 
   <asset>
     <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.55 0.6 0.65" rgb2="0.45 0.5 0.55" width="256" height="256"/>
-    <material name="grid" texture="grid"/>
+    <material name="grid" texture="grid" texuniform="true"/>
   </asset>
 
   <worldbody>
@@ -22,7 +22,7 @@
     <body name="torso" pos="0 0 0.148817">
       <inertial pos="0.05 0 0.075" quat="0 0.707107 0 0.707107" mass="5" diaginertia="0.101667 0.076875 0.0315417"/>
       <joint name="root" type="free"/>
-      <geom size="0.21 0.13 0.045" pos="0 0 0.075" type="box" contype="0" rgba="0.25 0.25 0.3 1" mass="0"/>
+      <geom size="0.21 0.13 0.045" pos="0 0 0.075" type="box" contype="0" conaffinity="3" rgba="0.25 0.25 0.3 1" mass="0"/>
       <site name="torso" size="0.02"/>
       <body name="lf_base_housing" pos="0.205681 0.11875 0" quat="0.965926 0 0 0.258819">
         <inertial pos="-0.0145 -0.0031 0.0242" quat="0.146254 0.741383 -0.0481434 0.653179" mass="0.48" diaginertia="0.00046736 0.000391551 0.000230089"/>

@@ -8,12 +8,16 @@ with the lowest foot point on the floor (forward kinematics), compiles it and re
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
-from mujoco import mjx
+
+with contextlib.redirect_stdout(io.StringIO()):  # mjx prints a "Failed to import warp" notice
+    from mujoco import mjx
 
 from hebijax.creatures import builder, terrain, zoo
 from hebijax.creatures.design import Design
@@ -26,6 +30,15 @@ _DESIGNS: dict[str, Callable[[], Design]] = {
     "daisy4": lambda: zoo.daisy("daisy4", ("lf", "rf", "lb", "rb")),
     "daisy3": lambda: zoo.daisy("daisy3", ("lf", "rf", "lb")),
     "dog": zoo.dog,
+    "florence": lambda: zoo.biped("florence", zoo.FLORENCE_LEFT, zoo.FLORENCE_LENGTHS, "plate"),
+    "flori": lambda: zoo.biped("flori", zoo.FLORI_LEFT, zoo.FLORI_LENGTHS, "plate"),
+    "flori_arms": lambda: zoo.biped(
+        "flori_arms", zoo.FLORI_LEFT, zoo.FLORI_LENGTHS, "plate", arms=True
+    ),
+    "florence_skates": lambda: zoo.biped(
+        "florence_skates", zoo.FLORENCE_LEFT, zoo.FLORENCE_LENGTHS, "skate"
+    ),
+    "flori_skates": lambda: zoo.biped("flori_skates", zoo.FLORI_LEFT, zoo.FLORI_LENGTHS, "skate"),
 }
 
 

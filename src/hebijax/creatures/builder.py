@@ -13,8 +13,8 @@ torso body and site `torso`, passive wheels `<limb>_wheel_{front,back}`.
 Collisions (contype/conaffinity): terrain geoms have conaffinity 0 (floor contype 1, pedestals 2),
 robot geoms contype 0, so only robot↔terrain pairs exist (no self-collisions); the robot collides
 with its feet (spheres, plate boxes, wheel spheres), the torso box and the capsules of the
-limbs marked `collide` (lower legs; for bipeds also thighs, for FloriArms the forearms); the torso
-box touches the floor only.
+limbs marked `collide` (lower legs; for bipeds also thighs, for FloriArms the forearms) and the
+torso box.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ LS_ITERATIONS = 8
 FRICTION = (1.0, 0.005, 0.0001)  # sliding, torsional, rolling [E]
 
 ROBOT_CONTACT = {"contype": 0, "conaffinity": 3}  # floor (bit 1) and pedestals (bit 2)
-TORSO_CONTACT = {"contype": 0, "conaffinity": 1}  # floor only (terrain.py)
+TORSO_CONTACT = ROBOT_CONTACT
 VISUAL_ONLY = {"contype": 0, "conaffinity": 0, "group": 1}
 
 RGBA = {

@@ -34,7 +34,9 @@ class Joint:
             )
         if not self.low <= self.default <= self.high:
             raise ValueError(f"Joint {self.name!r}: default {self.default} outside range")
-        if not (self.low <= self.default + self.d_low and self.default + self.d_high <= self.high):
+        eps = 1e-9
+        lo, hi = self.default + self.d_low, self.default + self.d_high
+        if not (self.low - eps <= lo and hi <= self.high + eps):
             raise ValueError(f"Joint {self.name!r}: α+δ leaves the joint range")
 
 

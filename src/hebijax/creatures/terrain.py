@@ -2,11 +2,13 @@
 
 The pedestal heights change only `mjx.Model.geom_pos[:, 2]` of the pedestal boxes (their tops sit
 at the sampled height h ∈ U(0, h_max), paper appendix "Uneven Terrain"); shapes, sizes and the
-compiled program stay the same, so a jitted reset never recompiles.
+compiled program stay the same, so a jitted reset never recompiles. To see the same heights in
+CPU MuJoCo (rendering, checks), copy `geom_pos` into an `MjModel`; the pedestal terrain disables
+MuJoCo's midphase so that moved static geoms are collided correctly.
 
-Collision bits: the floor has contype 1, the pedestals contype 2 (both conaffinity 0). Robot feet
-and limbs have conaffinity 3 (floor and pedestals), the torso box conaffinity 1 (floor only), so the
-number of box–box pairs stays small for MJX.
+Collision bits: the floor has contype 1, the pedestals contype 2 (both conaffinity 0); robot
+collision geoms (feet, marked limbs, torso box) have conaffinity 3, so they touch both and never
+each other. MJX's broadphase keeps at most `MAX_GEOM_PAIRS` candidate pairs per geom-type group.
 
 Shape letters: P pedestals.
 """
@@ -25,10 +27,10 @@ TERRAINS = ("flat", "pedestals")
 ARENA_HALF_SIZE = 50.0
 PEDESTAL_PITCH = 0.5  # m, tile size of the grid [E]
 PEDESTAL_GRID = 16  # tiles per side: the field covers ±4 m around the start [E]
-PEDESTAL_CLEAR = 0.75  # m, half-size of the flat start pad (3×3 tiles left out) [E]
+PEDESTAL_CLEAR = 0.75  # m; tiles centred within ±0.75 m are left out: a flat ±1 m start pad [E]
 PEDESTAL_HALF_HEIGHT = 0.25  # m; tops at h, bottoms at h − 0.5 (below the floor) [E]
-# MJX broadphase: collide each (geom type pair) group with at most this many candidate pairs.
-MAX_GEOM_PAIRS = 32
+# MJX broadphase: at most this many candidate pairs per geom-type group (6 feet × 4 tiles) [E].
+MAX_GEOM_PAIRS = 24
 
 FLOOR_BITS = 1
 PEDESTAL_BITS = 2
@@ -41,7 +43,7 @@ def pedestal_centers() -> list[tuple[float, float]]:
     for iy in range(PEDESTAL_GRID):
         for ix in range(PEDESTAL_GRID):
             x, y = (ix - half) * PEDESTAL_PITCH, (iy - half) * PEDESTAL_PITCH
-            if max(abs(x), abs(y)) < PEDESTAL_CLEAR:
+            if max(abs(x), abs(y)) < PEDESTAL_CLEAR + 1e-9:
                 continue
             out.append((round(x, 6), round(y, 6)))
     return out
@@ -60,7 +62,7 @@ def add_terrain(spec: mujoco.MjSpec, terrain: str) -> None:
         width=256,
         height=256,
     )
-    spec.add_material(name="grid", texrepeat=[1.0, 1.0], reflectance=0.0).textures[
+    spec.add_material(name="grid", texrepeat=[1.0, 1.0], texuniform=True, reflectance=0.0).textures[
         mujoco.mjtTextureRole.mjTEXROLE_RGB
     ] = "grid"
     world = spec.worldbody
@@ -95,6 +97,9 @@ def _add_pedestals(spec: mujoco.MjSpec) -> None:
             conaffinity=0,
         )
     spec.add_numeric(name="max_geom_pairs", data=[float(MAX_GEOM_PAIRS)])
+    # MuJoCo C's midphase keeps the static world geoms' bounding volumes from compile time, so it
+    # would miss moved pedestals; without it, CPU MuJoCo sees the moved boxes (MJX has no midphase).
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
 
 
 def pedestal_geom_ids(m: mujoco.MjModel) -> tuple[int, ...]:

@@ -12,6 +12,7 @@ import math
 from hebijax.creatures import parts
 from hebijax.creatures.design import (
     Act,
+    Adapter,
     Bracket,
     Design,
     Foot,
@@ -114,3 +115,86 @@ def dog() -> Design:
         dog_leg("rb", False, "right"),
     )
     return Design("dog", parts.DAISY_CHASSIS, legs)
+
+
+# Bipeds [E]: no public geometry of HEBI's Florence exists (HEBI.md §6). Per leg: hip yaw (X8-9,
+# axis −z) → heavy bracket → hip roll (X8-16, axis x) → heavy bracket → hip pitch (X8-16, axis y)
+# → thigh tube → knee (X8-16) → shank tube → ankle pitch (X8-9) → light bracket → ankle roll
+# (X8-9) → foot. Each housing's 0.045 m output offset is taken back by the next adapter so the
+# pitch axes stay in one plane.
+HIP_Y = 0.10  # hip spacing ±0.10 m [E: HEBI.md §6.2]
+HEAVY = parts.BRACKETS["X5HeavyLeftInside"].mass  # 0.215 kg [S]
+LIGHT = parts.BRACKETS["X5LightLeft"].mass  # 0.100 kg [S]
+_UP, _DOWN, _FWD = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (1.0, 0.0, 0.0)
+
+
+def _biped_left(knee_low: float, knee_high: float, pose: tuple[float, float, float]) -> list[Joint]:
+    hip, knee, ankle = pose
+    return [
+        Joint("hip_yaw", "X8-9", 0.0, -0.6, 0.6, -0.3, 0.3),
+        Joint("hip_roll", "X8-16", 0.0, -0.5, 0.5, -0.3, 0.3),
+        Joint("hip_pitch", "X8-16", hip, -1.6, 1.6, -0.8, 0.8),
+        Joint("knee", "X8-16", knee, knee_low, knee_high, -0.8, 0.8),
+        Joint("ankle_pitch", "X8-9", ankle, -1.0, 1.0, -0.5, 0.5),
+        Joint("ankle_roll", "X8-9", 0.0, -0.5, 0.5, -0.3, 0.3),
+    ]
+
+
+def biped_leg(name: str, side: str, left: list[Joint], lengths: tuple[float, float], foot: str):
+    yaw, roll, pitch, knee, ankle_p, ankle_r = _side(left, side, name)
+    s = 1.0 if side == "left" else -1.0
+    lat = (0.0, s, 0.0)
+    thigh, shank = lengths
+    elements = (
+        Act(yaw),
+        Adapter("bracket", (0.0, 0.0, -0.055), _FWD, _UP, HEAVY),
+        Act(roll),
+        Adapter("bracket", (-0.045, 0.0, -0.055), lat, _DOWN, HEAVY),
+        Act(pitch),
+        Adapter("tube", (0.0, -s * 0.045, -thigh), lat, _DOWN, parts.tube_mass(thigh), True, 0.016),
+        Act(knee),
+        Adapter("tube", (0.0, -s * 0.045, -shank), lat, _DOWN, parts.tube_mass(shank), True, 0.016),
+        Act(ankle_p),
+        Adapter("bracket", (0.0, -s * 0.045, -0.05), _FWD, _UP, LIGHT),
+        Act(ankle_r),
+        Foot(foot, (-0.025, 0.0, -0.035)),
+    )
+    return Limb(name, (0.0, s * HIP_Y, 0.0), _DOWN, _FWD, elements)
+
+
+# Florence [E]: long 0.40 m segments; knee flexed backward at start (thigh back, shank forward).
+FLORENCE_LEFT = _biped_left(-2.2, 0.3, (0.4, -0.8, 0.4))
+FLORENCE_LENGTHS = (0.40, 0.40)
+# Flori [E]: human-like legs, 0.325 m Daisy tubes, knee flexed forward, nearly straight.
+FLORI_LEFT = _biped_left(-0.3, 2.2, (-0.25, 0.5, -0.25))
+FLORI_LENGTHS = (DAISY_LINK, DAISY_LINK)
+
+
+def biped(name: str, left: list[Joint], lengths, foot: str, arms: bool = False) -> Design:
+    legs = tuple(
+        biped_leg(n, side, left, lengths, foot) for n, side in (("l", "left"), ("r", "right"))
+    )
+    if not arms:
+        return Design(name, parts.PELVIS, legs)
+    return Design(name, parts.ARMS_TORSO, legs + (arm("la", "left"), arm("ra", "right")))
+
+
+# FloriArms arms [E]: shoulder pitch X5-9 on the torso side at z = 0.34 m, 0.25 m upper-arm tube,
+# elbow X5-4, 0.20 m forearm tube (HEBI.md §6.1/6.2).
+_ARM_LEFT = [
+    Joint("shoulder", "X5-9", 0.0, -2.0, 2.0, -1.0, 1.0),
+    Joint("elbow", "X5-4", -0.3, -2.2, 0.6, -0.8, 0.8),
+]
+
+
+def arm(name: str, side: str) -> Limb:
+    shoulder, elbow = _side(_ARM_LEFT, side, name)
+    s = 1.0 if side == "left" else -1.0
+    lat = (0.0, s, 0.0)
+    elements = (
+        Act(shoulder),
+        Adapter("tube", (0.0, s * 0.02, -0.25), lat, _DOWN, parts.tube_mass(0.25), False, 0.016),
+        Act(elbow),
+        Adapter("tube", (0.0, 0.0, -0.20), lat, _DOWN, parts.tube_mass(0.20), True, 0.016),
+    )
+    return Limb(name, (0.0, s * 0.15, 0.34), lat, _DOWN, elements)
