@@ -18,7 +18,7 @@ hardware. Lanes (seeds, task sets, variants) are a leading axis E under `jax.vma
 the step counters (they start together and advance together), so episode resets and the number of
 updates are decided once per step for all lanes with real (unbatched) control flow. Lanes share no
 data or randomness: each has its own PRNG key, and lane i alone gives the same result as lane i in a
-batch.
+batch: bitwise with `lane_batching="map"`, to the last few bits with "vmap" (see `over_lanes`).
 
 SAC-Q (`scheduler="sac_q"`): the LAST task of the env's task list is the main task whose return
 the scheduler maximises.
@@ -49,6 +49,7 @@ from hebijax.sacx.schedulers import (
 from hebijax.sacx.types import EnvFns
 
 TARGET_UPDATES = ("hard", "polyak")
+LANE_BATCHING = ("vmap", "map")
 # Number of times each chunk function was traced, keyed by `make_train_chunk(..., name=)`.
 TRACE_COUNTS: Counter = Counter()
 
@@ -87,6 +88,7 @@ class AgentConfig:
     std_max: float = 1.0  # [SEED]
     obs_offset: tuple[float, ...] | None = None  # fixed observation scaling (obs - offset) * scale
     obs_scale: tuple[float, ...] | None = None
+    lane_batching: str = "vmap"  # "vmap" (parallel) or "map" (lax.map: bitwise lane-exact on CPU)
 
     def validate(self) -> "AgentConfig":
         """Raise ValueError naming the field, its value and what is allowed; return self."""
@@ -107,6 +109,7 @@ class AgentConfig:
         _require(self, "polyak_tau", 0 < self.polyak_tau <= 1, "in (0, 1]")
         _require(self, "target_update", self.target_update in TARGET_UPDATES, TARGET_UPDATES)
         _require(self, "scheduler", self.scheduler in SCHEDULERS, SCHEDULERS)
+        _require(self, "lane_batching", self.lane_batching in LANE_BATCHING, LANE_BATCHING)
         _require(self, "sacq_discounting", self.sacq_discounting in DISCOUNTINGS, DISCOUNTINGS)
         _require(self, "sacq_eta", self.sacq_eta > 0, "> 0")
         _require(self, "sacq_beta", 0 < self.sacq_beta <= 1, "in (0, 1]")
@@ -241,6 +244,18 @@ def build(config: AgentConfig, env: EnvFns) -> Parts:
         opt = optax.chain(optax.clip_by_global_norm(c.grad_clip_norm), opt)
     segments = rb.num_segments(c.replay_capacity, c.total_env_steps, c.segment_length)
     return Parts(c, env, nets, sched, opt, h, segments)
+
+
+def over_lanes(config: AgentConfig, fn: Callable) -> Callable:
+    """fn over the leading lane axis E: jax.vmap, or lax.map (one lane at a time).
+
+    With vmap, XLA on CPU may pick different vectorised code for different E, so lane i alone and
+    lane i in a batch can differ in the last bit (measured: ~1 ulp in a few values after 100
+    steps); lax.map runs the same per-lane program whatever E is, so results are bitwise equal.
+    """
+    if config.lane_batching == "map":
+        return lambda x: jax.lax.map(fn, x)
+    return jax.vmap(fn)
 
 
 def _key(data: jax.Array) -> jax.Array:
@@ -423,7 +438,7 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
 
     def body(_, carry):
         s, a = carry
-        s, m = jax.vmap(lambda x: learner_update(parts, x))(s)
+        s, m = over_lanes(parts.config, lambda x: learner_update(parts, x))(s)
         a = {k: a[k] + m[k] for k in _LEARNER_KEYS} | {"count": a["count"] + 1}
         return s, a
 
@@ -432,9 +447,10 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
 
 def _chunk_step(parts: Parts, carry, _):
     st, acc = carry
-    st, record = jax.vmap(lambda s: act_step(parts, s))(st)
+    st, record = over_lanes(parts.config, lambda s: act_step(parts, s))(st)
     done = st.actor.step_in_episode[0] == parts.env.episode_steps  # lock-step lanes
-    st = jax.lax.cond(done, jax.vmap(lambda s: end_episode(parts, s)), lambda s: s, st)
+    reset = over_lanes(parts.config, lambda s: end_episode(parts, s))
+    st = jax.lax.cond(done, reset, lambda s: s, st)
     st, acc = _learn(parts, st, acc)
     return (st, acc), record
 

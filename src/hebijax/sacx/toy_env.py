@@ -57,7 +57,7 @@ def _obs(qpos: jax.Array, qvel: jax.Array) -> jax.Array:
 def _rewards(qpos: jax.Array, qvel: jax.Array) -> jax.Array:
     c = jnp.cos(qpos[0])
     hang = 0.5 * (1.0 + c) * jnp.exp(-jnp.square(qvel[0]))
-    up = 0.5 * (1.0 - c)
+    up = jnp.square(0.5 * (1.0 - c))
     return jnp.stack([hang, up])  # [K], order of TASKS
 
 

@@ -1,0 +1,179 @@
+"""Benchmark: SAC-X learner update time vs number of lanes E (vmapped), on whatever device JAX has.
+
+One "update" is one `agent.learner_update` for every lane at once (jax.vmap over E): sample B
+segments of L steps, Retrace targets for all K intentions with N target-policy samples for V', the
+critic and SVG(0) policy gradients, two Adam steps, the target update. The replay of each lane is
+filled with random data (the cost of an update does not depend on what is in it); the environment
+is a synthetic `EnvFns` with the seed's sizes (no MJX), so only the learner is timed.
+
+Usage:
+    python benchmarks/learner.py --lanes 1,8,32,128            # seed-size networks
+    python benchmarks/learner.py --lanes 1,8 --tiny --no-write # quick smoke run
+Prints a table and (unless --no-write) appends a dated section to benchmarks/RESULTS.md with the
+device kind, the jax/flax/optax versions and the exact command.
+"""
+
+import argparse
+import dataclasses
+import datetime
+import pathlib
+import platform
+import shlex
+import sys
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from hebijax import replay as rb
+from hebijax.sacx import agent
+from hebijax.sacx.types import EnvFns
+
+RESULTS = pathlib.Path(__file__).resolve().parent / "RESULTS.md"
+
+
+def synthetic_env(obs_dim: int, act_dim: int, num_tasks: int) -> EnvFns:
+    """A trivially cheap env with the requested sizes (state = obs; rewards = mean |obs|)."""
+
+    def reset(key):
+        obs = jax.random.normal(key, (obs_dim,))
+        return obs, obs
+
+    def step(state, action):
+        obs = jnp.tanh(state + jnp.mean(action))
+        return obs, obs, jnp.full((num_tasks,), jnp.mean(jnp.abs(obs))), {}
+
+    return EnvFns(reset, step, obs_dim, act_dim, num_tasks, 800, 400)
+
+
+def filled_state(config: agent.AgentConfig, env: EnvFns, lanes: int) -> agent.TrainState:
+    """Initial lanes whose replays are full of random segments."""
+    state = agent.init(config, env, jax.random.split(jax.random.key(0), lanes))
+    data = state.replay.data
+    leaves, treedef = jax.tree.flatten(data)
+    keys = jax.random.split(jax.random.key(1), len(leaves))
+    filled = [
+        jax.random.normal(k, x.shape).astype(x.dtype)
+        if jnp.issubdtype(x.dtype, jnp.floating)
+        else x
+        for k, x in zip(keys, leaves, strict=True)
+    ]
+    segments = rb.capacity_segments(jax.tree.map(lambda x: x[0], state.replay))
+    replay = state.replay.replace(
+        data=jax.tree.unflatten(treedef, filled),
+        committed=jnp.full((lanes,), segments, jnp.int32),
+    )
+    return state.replace(replay=replay)
+
+
+def make_updates(config: agent.AgentConfig, env: EnvFns, num_updates: int):
+    """Jitted fn(state) -> state running `num_updates` vmapped learner updates."""
+    parts = agent.build(config, env)
+
+    def run(state):
+        body = lambda _, s: jax.vmap(lambda x: agent.learner_update(parts, x)[0])(s)
+        return jax.lax.fori_loop(0, num_updates, body, state)
+
+    return jax.jit(run, donate_argnums=0)
+
+
+def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str, float]:
+    state = filled_state(config, env, lanes)
+    run = make_updates(config, env, num_updates)
+    t0 = time.perf_counter()
+    state = jax.block_until_ready(run(state))
+    compile_s = time.perf_counter() - t0
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        state = jax.block_until_ready(run(state))
+        times.append((time.perf_counter() - t0) / num_updates)
+    per_update = float(np.median(times))
+    return {
+        "lanes": lanes,
+        "compile_s": compile_s,
+        "update_ms": 1e3 * per_update,
+        "per_lane_ms": 1e3 * per_update / lanes,
+        "lane_updates_per_s": lanes / per_update,
+    }
+
+
+def table(rows: list[dict[str, float]]) -> str:
+    head = "| E lanes | ms / update (all lanes) | ms / lane-update | lane-updates / s | compile s |"
+    lines = [head, "|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(
+            f"| {r['lanes']} | {r['update_ms']:.2f} | {r['per_lane_ms']:.3f} | "
+            f"{r['lane_updates_per_s']:.1f} | {r['compile_s']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def section(args, config, rows) -> str:
+    import flax
+    import optax
+
+    dev = jax.devices()[0]
+    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    cmd = "python benchmarks/learner.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    sizes = (
+        f"obs {args.obs_dim}, act {args.act_dim}, K {args.tasks}, B {config.batch_size} segments x "
+        f"L {config.segment_length}, N {config.num_value_samples} samples for V', policy "
+        f"{config.policy_torso}+{config.policy_head} per head, critic "
+        f"{config.critic_torso}+{config.critic_head} per head, float32, matmul precision "
+        f"{jax.config.jax_default_matmul_precision or 'default'}"
+    )
+    return (
+        f"\n## Learner update time vs lanes: {dev.platform} {dev.device_kind} ({now})\n\n"
+        f"- Device: {dev.platform}, `{dev.device_kind}`, {jax.device_count()} device(s); host "
+        f"{platform.machine()} with {__import__('os').cpu_count()} CPU cores\n"
+        f"- Versions: jax {jax.__version__}, flax {flax.__version__}, optax {optax.__version__}, "
+        f"Python {platform.python_version()}\n"
+        f"- Sizes: {sizes}\n"
+        f"- Timing: median of {args.reps} runs of {args.updates} updates in one jitted fori_loop, "
+        f"after a compile run\n"
+        f"- Command: `{cmd}`\n\n{table(rows)}\n"
+    )
+
+
+def parse(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--lanes", default="1,8,32,128", help="comma-separated lane counts E")
+    p.add_argument("--obs-dim", type=int, default=244)
+    p.add_argument("--act-dim", type=int, default=18)
+    p.add_argument("--tasks", type=int, default=4)
+    p.add_argument("--batch", type=int, default=32)
+    p.add_argument("--updates", type=int, default=10, help="updates per timed run")
+    p.add_argument("--reps", type=int, default=3)
+    p.add_argument("--tiny", action="store_true", help="32-unit networks (smoke test)")
+    p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    return p.parse_args(argv)
+
+
+def main(argv=None) -> None:
+    args = parse(argv)
+    lanes = [int(x) for x in args.lanes.split(",") if x]
+    config = agent.AgentConfig(batch_size=args.batch, replay_capacity=3200, scheduler="sac_u")
+    if args.tiny:
+        small = dict(policy_torso=(32, 32), policy_head=(32,), critic_torso=(32, 32))
+        config = dataclasses.replace(config, critic_head=(32,), **small)
+    env = synthetic_env(args.obs_dim, args.act_dim, args.tasks)
+    rows = []
+    for e in lanes:
+        rows.append(time_lanes(config, env, e, args.updates, args.reps))
+        print(table(rows[-1:]).splitlines()[-1], flush=True)
+    text = section(args, config, rows)
+    print(text)
+    if not args.no_write:
+        if not RESULTS.exists():
+            RESULTS.write_text(
+                "# Benchmark results\n\nSections are appended by the scripts in "
+                "`benchmarks/`; each names its device, versions and command.\n"
+            )
+        with RESULTS.open("a") as f:
+            f.write(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,254 @@
+"""The SAC-X agent on the toy MJX pendulum: lanes, tracing, counters, SAC-Q, checkpoints, learning.
+
+MJX lives only here (and in the toy env itself). Each chunk function compiles once per session
+(module-scoped fixtures): one for 4 lanes, one for 1 lane.
+"""
+
+import dataclasses
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import orbax.checkpoint as ocp
+import pytest
+
+from hebijax.sacx import agent
+from hebijax.sacx.schedulers import history_index
+from hebijax.sacx.toy_env import TASKS, _rewards, make_pendulum
+
+CHUNK = 50
+CFG = agent.AgentConfig(
+    policy_torso=(16, 16),
+    policy_head=(8,),
+    critic_torso=(16, 16),
+    critic_head=(8,),
+    batch_size=4,
+    num_value_samples=2,
+    learner_steps_per_env_step=0.5,
+    min_replay_steps=20,
+    target_update_period=10,
+    replay_capacity=1000,
+    scheduler="sac_q",
+)
+
+
+@pytest.fixture(scope="module")
+def env():
+    return make_pendulum()
+
+
+@pytest.fixture(scope="module")
+def runs(env):
+    """Two chunks of 50 steps: 4 lanes (vmap and lax.map) and lane 2 alone, from the same keys."""
+    keys = jax.random.split(jax.random.key(0), 4)
+    out = {}
+    for name, batching, lane_keys in [
+        ("e4", "vmap", keys),
+        ("e4map", "map", keys),
+        ("e1map", "map", keys[2:3]),
+    ]:
+        cfg = dataclasses.replace(CFG, lane_batching=batching)
+        chunk = agent.make_train_chunk(cfg, env, CHUNK, name=f"test_agent_{name}")
+        state = agent.init(cfg, env, lane_keys)
+        metrics = []
+        for i in range(2):
+            state, m = chunk(state, jax.random.key(100 + i))
+            metrics.append(jax.device_get(m))
+        out[name] = (jax.device_get(state), metrics)
+    return out
+
+
+def test_toy_rewards_hand():
+    # q = 0, qdot = 0: hang (1 + 1)/2 * e^0 = 1, up ((1 - 1)/2)^2 = 0
+    np.testing.assert_allclose(_rewards(jnp.zeros(1), jnp.zeros(1)), [1.0, 0.0], atol=1e-7)
+    # q = pi/2, qdot = 1: hang 0.5 * e^-1 = 0.183940, up (0.5)^2 = 0.25
+    np.testing.assert_allclose(
+        _rewards(jnp.array([np.pi / 2]), jnp.ones(1)), [0.183940, 0.25], rtol=1e-5
+    )
+    # q = pi: hang 0, up 1
+    np.testing.assert_allclose(_rewards(jnp.array([np.pi]), jnp.zeros(1)), [0.0, 1.0], atol=1e-7)
+
+
+def test_toy_env_implements_env_fns(env):
+    state, obs = env.reset(jax.random.key(1))
+    assert obs.shape == (env.obs_dim,) and env.act_dim == 1 and env.num_tasks == len(TASKS)
+    state, obs, rewards, info = jax.jit(env.step)(state, jnp.array([0.7]))
+    assert obs.shape == (3,) and rewards.shape == (2,)
+    assert set(info) == {"angle", "angvel", "reward/hang_still", "reward/swing_up"}
+    assert all(jnp.shape(v) == () for v in info.values())
+
+
+def test_train_chunk_traced_once(runs):
+    for name in ["e4", "e4map", "e1map"]:
+        assert agent.TRACE_COUNTS[f"test_agent_{name}"] == 1, name
+
+
+def test_metric_shapes(runs):
+    _, metrics = runs["e4"]
+    m = metrics[0]
+    assert m["rewards"].shape == (4, CHUNK, 2)
+    for k in ["intention", "step_in_episode", "episode"]:
+        assert m[k].shape == (4, CHUNK), k
+    assert all(v.shape == (4, CHUNK) for v in m["info"].values())
+    assert all(v.shape == (4,) for v in m["learner"].values())
+    assert np.all(np.isfinite(m["learner"]["critic_loss"]))
+
+
+def test_lane_alone_equals_lane_in_batch_bitwise(runs):
+    """lax.map lanes: lane 2 of 4 and lane 2 alone agree in every bit of the whole TrainState."""
+    s4, m4 = runs["e4map"]
+    s1, m1 = runs["e1map"]
+    lane2 = jax.tree.map(lambda x: x[2], s4)
+    alone = jax.tree.map(lambda x: x[0], s1)
+    for a, b in zip(jax.tree.leaves(lane2), jax.tree.leaves(alone), strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(m4[1]["rewards"][2], m1[1]["rewards"][0])
+    # and lanes with different keys really differ
+    w = s4.policy["torso"]["layers"][0]["w"]
+    assert not np.array_equal(w[0], w[1])
+
+
+def test_vmap_lanes_match_map_lanes_to_float_rounding(runs):
+    """vmap lanes compute the same thing; XLA's vectorised CPU code may differ in the last bits."""
+    sv, mv = runs["e4"]
+    sm, mm = runs["e4map"]
+    for a, b in zip(jax.tree.leaves(sv.policy), jax.tree.leaves(sm.policy), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-4, atol=1e-6)
+    np.testing.assert_array_equal(sv.learner_step, sm.learner_step)
+    np.testing.assert_array_equal(mv[1]["intention"], mm[1]["intention"])
+    np.testing.assert_allclose(mv[1]["rewards"], mm[1]["rewards"], rtol=1e-4, atol=1e-6)
+
+
+def test_fractional_updates_per_env_step(runs):
+    state, metrics = runs["e4"]
+    # learning starts at env step 20; U = 0.5: chunk 1 has steps 20..50 -> floor(31 * 0.5) = 15,
+    # chunk 2 has 50 more -> floor(0.5 + 25) = 25; 40 = floor(0.5 * 81) in total
+    np.testing.assert_array_equal(metrics[0]["learner"]["updates"], 15)
+    np.testing.assert_array_equal(metrics[1]["learner"]["updates"], 25)
+    np.testing.assert_array_equal(state.learner_step, 40)
+    np.testing.assert_array_equal(state.env_steps, 100)
+    np.testing.assert_allclose(state.update_budget, 0.5)
+
+
+def test_episode_records_and_reset(runs, env):
+    state, metrics = runs["e4"]
+    steps = np.concatenate([m["step_in_episode"] for m in metrics], axis=1)  # [E, 100]
+    np.testing.assert_array_equal(steps, np.tile(np.arange(100), (4, 1)))
+    np.testing.assert_array_equal(np.concatenate([m["episode"] for m in metrics], axis=1), 0)
+    np.testing.assert_array_equal(state.actor.episode, 1)
+    np.testing.assert_array_equal(state.actor.step_in_episode, 0)
+    intention = np.concatenate([m["intention"] for m in metrics], axis=1)  # [E, 100]
+    for seq in (intention[:, :50], intention[:, 50:]):
+        assert np.all(seq == seq[:, :1])  # one intention per sequence of 50 steps
+    np.testing.assert_array_equal(state.replay.committed, 10)  # 100 steps / L = 10
+
+
+def test_sac_q_table_updated_at_episode_end(runs):
+    state, metrics = runs["e4"]
+    r_main = np.concatenate([m["rewards"][..., -1] for m in metrics], axis=1)  # [E, 100]
+    intention = np.concatenate([m["intention"] for m in metrics], axis=1)
+    g = 0.99 ** np.arange(50)
+    for lane in range(4):
+        seq = [np.sum(g * r_main[lane, :50]), np.sum(g * r_main[lane, 50:])]
+        r0, r1 = seq[0] + 0.99**50 * seq[1], seq[1]  # relative discounting
+        hist = jnp.array([intention[lane, 0], intention[lane, 50]])
+        row1 = int(history_index(hist, 1, 2))
+        # one EMA step from 0 with beta 0.1 on returns normalised by 1 / (1 - 0.99) = 100
+        np.testing.assert_allclose(
+            state.scheduler.q_table[lane, 0, hist[0]], 0.1 * r0 / 100, rtol=1e-4
+        )
+        np.testing.assert_allclose(
+            state.scheduler.q_table[lane, row1, hist[1]], 0.1 * r1 / 100, rtol=1e-4
+        )
+        assert int(state.scheduler.counts[lane].sum()) == 2
+
+
+def test_train_state_round_trips_through_orbax(runs, tmp_path):
+    state, _ = runs["e4"]
+    ckpt = ocp.StandardCheckpointer()
+    ckpt.save(tmp_path / "state", state)
+    ckpt.wait_until_finished()
+    back = ckpt.restore(tmp_path / "state", state)
+    for a, b in zip(jax.tree.leaves(state), jax.tree.leaves(back), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("batch_size", 0),
+        ("scheduler", "sac_x"),
+        ("discount", 1.0),
+        ("target_update", "soft"),
+        ("learner_steps_per_env_step", 0.0),
+        ("retrace_lambda", 1.5),
+        ("grad_clip_norm", -1.0),
+        ("critic_torso", ()),
+    ],
+)
+def test_config_errors_name_field_and_value(field, value):
+    with pytest.raises(ValueError, match=f"AgentConfig.{field}="):
+        agent.AgentConfig(**{field: value}).validate()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"segment_length": 7}, "segment_length=7"),
+        ({"min_replay_steps": 5}, "min_replay_steps=5"),
+        ({"obs_scale": (1.0, 2.0)}, "obs_scale has length 2"),
+        ({"scheduler": "fixed", "fixed_task": 2}, "fixed_task=2"),
+    ],
+)
+def test_config_errors_that_need_the_env(env, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        agent.AgentConfig(**kwargs).validate_for_env(env)
+
+
+def test_wall_clock_pacer():
+    assert agent.WallClockPacer(0.02).wait(5) == 0.0  # off by default
+    pacer = agent.WallClockPacer(0.02, enabled=True)
+    t0 = time.monotonic()
+    slept = pacer.wait(5)
+    assert 0.05 < slept <= 0.1 and time.monotonic() - t0 >= 0.095
+
+
+LEARN_EPISODES = 50
+LEARN_CFG = agent.AgentConfig(
+    policy_torso=(64, 64),
+    policy_head=(32,),
+    critic_torso=(64, 64),
+    critic_head=(32,),
+    learning_rate=1e-3,
+    target_update_period=100,
+    scheduler="fixed",
+    fixed_task=1,
+    replay_capacity=100_000,
+    total_env_steps=LEARN_EPISODES * 100,
+)
+
+
+def _learning_curve(env, episodes):
+    state = agent.init(LEARN_CFG, env, jax.random.split(jax.random.key(0), 1))
+    chunk = agent.make_train_chunk(LEARN_CFG, env, 100, name="test_agent_learn")
+    curve = []
+    for i in range(episodes):
+        state, m = chunk(state, jax.random.key(i))
+        curve.append(float(np.mean(m["rewards"][0, :, 1])))
+        assert np.all(np.asarray(m["intention"]) == 1)
+    return np.array(curve)
+
+
+@pytest.mark.slow
+def test_learns_swing_up_and_reproduces_bitwise(env):
+    """Single task "swing_up", one lane, U = 1, 50 episodes of 100 steps (about 60 s on CPU).
+
+    Stated return: mean per-step swing-up reward over the last 5 episodes >= 0.75 (holding the
+    pole upright is 1; the initial policy reaches < 0.2, spinning the pole about 0.4). The same
+    seed reproduces the first 10 episodes of the curve bit for bit.
+    """
+    curve = _learning_curve(env, LEARN_EPISODES)
+    assert curve[:3].mean() < 0.2, curve[:3]
+    assert curve[-5:].mean() >= 0.75, curve
+    np.testing.assert_array_equal(_learning_curve(env, 10), curve[:10])
