@@ -242,3 +242,11 @@ def test_mjx_steps_and_stands(name):
         assert (h0 - held[2]) / h0 < 0.10
         roll, pitch = _roll_pitch(held[3:7])
         assert abs(roll) < 0.15 and abs(pitch) < 0.15
+
+
+def test_render_small_image():
+    from hebijax import render
+
+    image = render.render_creature("daisy4", width=64, height=48)
+    assert image.shape == (48, 64, 3) and image.dtype == np.uint8
+    assert image.std() > 5  # not a blank frame

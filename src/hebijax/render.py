@@ -20,6 +20,11 @@ def choose_gl_backend() -> str:
     """Sets and returns MUJOCO_GL; raises RuntimeError naming the backends tried."""
     if os.environ.get("MUJOCO_GL"):
         return os.environ["MUJOCO_GL"]
+    if "mujoco" in sys.modules:
+        raise RuntimeError(
+            "mujoco was imported before MUJOCO_GL was set, so its OpenGL backend is fixed: "
+            "set MUJOCO_GL=egl (or osmesa) in the environment, or import hebijax.render first"
+        )
     errors = []
     for backend in BACKENDS:
         env = dict(os.environ, MUJOCO_GL=backend)

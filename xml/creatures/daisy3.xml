@@ -18,12 +18,13 @@
 
   <worldbody>
     <geom name="floor" size="50 50 0.1" type="plane" conaffinity="0" material="grid"/>
-    <light name="sun" pos="0 0 6" type="directional"/>
+    <light name="sun" castshadow="false" pos="0 0 6" type="directional"/>
     <body name="torso" pos="0 0 0.148817">
       <inertial pos="0.05 0 0.075" quat="0 0.707107 0 0.707107" mass="5" diaginertia="0.101667 0.076875 0.0315417"/>
       <joint name="root" type="free"/>
       <geom size="0.21 0.13 0.045" pos="0 0 0.075" type="box" contype="0" conaffinity="3" rgba="0.25 0.25 0.3 1" mass="0"/>
       <site name="torso" size="0.02"/>
+      <light name="spot" pos="0 0 4" cutoff="30" mode="trackcom"/>
       <body name="lf_base_housing" pos="0.205681 0.11875 0" quat="0.965926 0 0 0.258819">
         <inertial pos="-0.0145 -0.0031 0.0242" quat="0.146254 0.741383 -0.0481434 0.653179" mass="0.48" diaginertia="0.00046736 0.000391551 0.000230089"/>
         <geom size="0.055 0.0365 0.0225" pos="-0.0185 0 0.0225" type="box" contype="0" conaffinity="0" group="1" rgba="0.8 0.15 0.1 1" mass="0"/>

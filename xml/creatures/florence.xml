@@ -18,12 +18,13 @@
 
   <worldbody>
     <geom name="floor" size="50 50 0.1" type="plane" conaffinity="0" material="grid"/>
-    <light name="sun" pos="0 0 6" type="directional"/>
+    <light name="sun" castshadow="false" pos="0 0 6" type="directional"/>
     <body name="torso" pos="0 0 0.981849">
       <inertial pos="0 0 0.06" quat="0.5 0.5 -0.5 0.5" mass="4" diaginertia="0.0385333 0.0348 0.0133333"/>
       <joint name="root" type="free"/>
       <geom size="0.08 0.15 0.06" pos="0 0 0.06" type="box" contype="0" conaffinity="3" rgba="0.25 0.25 0.3 1" mass="0"/>
       <site name="torso" size="0.02"/>
+      <light name="spot" pos="0 0 4" cutoff="30" mode="trackcom"/>
       <body name="l_hip_yaw_housing" pos="0 0.1 0" quat="0 1 0 0">
         <inertial pos="-0.0145 -0.0031 0.0242" quat="0.146254 0.741383 -0.0481434 0.653179" mass="0.48" diaginertia="0.00046736 0.000391551 0.000230089"/>
         <geom size="0.055 0.0365 0.0225" pos="-0.0185 0 0.0225" type="box" contype="0" conaffinity="0" group="1" rgba="0.8 0.15 0.1 1" mass="0"/>

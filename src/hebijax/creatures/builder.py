@@ -285,6 +285,15 @@ def _add_torso(b: _Builder, chassis: parts.ChassisPart) -> None:
     torso = b.torso
     torso.add_freejoint(name="root")
     torso.add_site(name="torso", pos=[0.0, 0.0, 0.0], size=[0.02])
+    torso.add_light(
+        name="spot",
+        pos=[0.0, 0.0, 4.0],
+        dir=[0.0, 0.0, -1.0],
+        mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+        type=mujoco.mjtLightType.mjLIGHT_SPOT,
+        cutoff=30.0,
+        castshadow=True,
+    )
     inertia = parts.box_inertia(chassis.mass, chassis.box_half)
     b.lump(torso).add_part(Transform.of(chassis.com), chassis.mass, (0, 0, 0), inertia)
     frame = Transform.of(chassis.box_center)

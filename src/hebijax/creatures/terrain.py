@@ -71,6 +71,7 @@ def add_terrain(spec: mujoco.MjSpec, terrain: str) -> None:
         pos=[0.0, 0.0, 6.0],
         dir=[0.0, 0.0, -1.0],
         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=False,  # shadows come from the torso's tracking spotlight (builder.py)
     )
     world.add_geom(
         name="floor",
