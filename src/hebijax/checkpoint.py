@@ -10,7 +10,24 @@ from __future__ import annotations
 
 import pathlib
 
+import jax
+import jax.numpy as jnp
 import orbax.checkpoint as ocp
+
+
+def _to_items(state) -> dict:
+    """Non-empty leaves by flat index (orbax cannot store zero-size arrays, e.g. mjx.Data.act)."""
+    leaves = jax.tree.leaves(state)
+    return {f"{i:05d}": leaf for i, leaf in enumerate(leaves) if leaf.size > 0}
+
+
+def _from_items(items: dict, abstract_state):
+    leaves, treedef = jax.tree.flatten(abstract_state)
+    full = [
+        items[f"{i:05d}"] if leaf.size > 0 else jnp.zeros(leaf.shape, leaf.dtype)
+        for i, leaf in enumerate(leaves)
+    ]
+    return jax.tree.unflatten(treedef, full)
 
 
 class Checkpointer:
@@ -29,7 +46,9 @@ class Checkpointer:
         return self._manager.latest_step()
 
     def save(self, step: int, state, host: dict) -> bool:
-        args = ocp.args.Composite(state=ocp.args.StandardSave(state), host=ocp.args.JsonSave(host))
+        args = ocp.args.Composite(
+            state=ocp.args.StandardSave(_to_items(state)), host=ocp.args.JsonSave(host)
+        )
         saved = self._manager.save(step, args=args)
         self._manager.wait_until_finished()
         return saved
@@ -37,11 +56,12 @@ class Checkpointer:
     def restore(self, abstract_state, step: int | None = None):
         """(state, host) of `step` (default: latest) into the shapes of `abstract_state`."""
         step = self.latest_step() if step is None else step
+        abstract_items = _to_items(abstract_state)
         args = ocp.args.Composite(
-            state=ocp.args.StandardRestore(abstract_state), host=ocp.args.JsonRestore()
+            state=ocp.args.StandardRestore(abstract_items), host=ocp.args.JsonRestore()
         )
         restored = self._manager.restore(step, args=args)
-        return restored.state, restored.host
+        return _from_items(restored.state, abstract_state), restored.host
 
     def close(self) -> None:
         self._manager.close()

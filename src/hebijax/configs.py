@@ -34,8 +34,11 @@ _AGENT_DERIVED = ("total_env_steps", "obs_offset", "obs_scale")
 
 
 def _field_default(field: dataclasses.Field):
-    """A ConfigDict value for a dataclass field: its default, or a typed placeholder for None."""
+    """A ConfigDict value for a dataclass field: its default (a nested dataclass becomes a
+    section), or a typed placeholder for None."""
     default = field.default
+    if dataclasses.is_dataclass(default):
+        return section_from_dataclass(type(default))
     if default is not None:
         return default
     hint = field.type
@@ -88,11 +91,17 @@ def _positive_int(cfg, name: str) -> None:
 
 
 def _dataclass_from_section(cls, section, prefix: str, **extra):
-    """Build and validate a frozen dataclass; its ValueErrors become ConfigErrors on `prefix`."""
+    """Build and validate a frozen dataclass (nested sections become nested dataclasses); its
+    ValueErrors become ConfigErrors on `prefix`."""
     values = dict(section.to_dict()) | extra
     for f in dataclasses.fields(cls):
-        if isinstance(values.get(f.name), list):
-            values[f.name] = tuple(values[f.name])
+        value = values.get(f.name)
+        if isinstance(value, list):
+            values[f.name] = tuple(value)
+        elif isinstance(value, dict) and dataclasses.is_dataclass(f.default):
+            values[f.name] = _dataclass_from_section(
+                type(f.default), section[f.name], f"{prefix}.{f.name}"
+            )
     try:
         obj = cls(**values)
         return obj.validate() if hasattr(obj, "validate") else obj

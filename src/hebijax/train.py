@@ -33,6 +33,8 @@ from hebijax.sacx.agent import WallClockPacer
 
 CONTROL_DT_S = 0.025
 RECORD_KEYS = ("rewards", "intention", "step_in_episode", "episode", "info")
+# Fields a resumed run may change: extend the budget, or log differently.
+RESUMABLE_CHANGES = {"budget_episodes", "log", "realtime"}
 
 
 class StopRequested:
@@ -50,13 +52,15 @@ class StopRequested:
 
 
 def prepare_workdir(workdir: pathlib.Path, cfg) -> None:
-    """Create DIR and write config.json; refuse a DIR that holds a run of another config."""
+    """Create DIR and write config.json; refuse a DIR that holds a run of another config (only the
+    budget and logging may change on resume)."""
     workdir.mkdir(parents=True, exist_ok=True)
     resolved = json.loads(cfg.to_json_best_effort())
     path = workdir / "config.json"
     if path.exists():
         old = json.loads(path.read_text())
-        diff = sorted(k for k in set(old) | set(resolved) if old.get(k) != resolved.get(k))
+        keys = (set(old) | set(resolved)) - RESUMABLE_CHANGES
+        diff = sorted(k for k in keys if old.get(k) != resolved.get(k))
         if diff:
             raise ConfigError(
                 f"--workdir={workdir}: holds a run of a different config (fields {diff}); "
