@@ -16,6 +16,7 @@ import pytest
 from hebijax.sacx import agent
 from hebijax.sacx.schedulers import history_index
 from hebijax.sacx.toy_env import TASKS, _rewards, make_pendulum
+from hebijax.sacx.types import EnvFns
 
 CHUNK = 50
 CFG = agent.AgentConfig(
@@ -172,6 +173,48 @@ def test_train_state_round_trips_through_orbax(runs, tmp_path):
     back = ckpt.restore(tmp_path / "state", state)
     for a, b in zip(jax.tree.leaves(state), jax.tree.leaves(back), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def _synthetic_env():
+    """A pure-jnp EnvFns (no MJX) for learner-only tests: O = 2, A = 1, K = 2."""
+
+    def step(s, a):
+        obs = jnp.tanh(s + a[0])
+        return obs, obs, jnp.stack([obs[0], -obs[1]]), {}
+
+    reset = lambda k: (jax.random.normal(k, (2,)),) * 2
+    return EnvFns(reset, step, 2, 1, 2, 20, 10)
+
+
+@pytest.mark.parametrize("target_update", ["hard", "polyak"])
+def test_learner_target_updates(target_update):
+    cfg = dataclasses.replace(
+        CFG, target_update=target_update, target_update_period=3, polyak_tau=0.5, scheduler="sac_u"
+    )
+    env = _synthetic_env()
+    parts = agent.build(cfg, env)
+    state = agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
+    state = jax.tree.map(lambda x: x[0], state)
+    act = jax.jit(lambda s: agent.act_step(parts, s)[0])
+    for _ in range(20):  # fill 2 segments so sampling is valid
+        state = act(state)
+    update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
+    w = lambda p: p["torso"]["layers"][0]["w"]
+    s1 = update(state)
+    s2 = update(s1)
+    s3 = update(s2)
+    if target_update == "hard":
+        # copies only after the 3rd update: targets stay at the initial weights until then
+        np.testing.assert_array_equal(w(s2.target_critic), w(state.critic))
+        np.testing.assert_array_equal(w(s3.target_critic), w(s3.critic))
+        np.testing.assert_array_equal(w(s3.target_policy), w(s3.policy))
+    else:
+        # tau 0.5: target_1 = (target_0 + online_1) / 2
+        np.testing.assert_allclose(
+            w(s1.target_critic), 0.5 * (w(state.critic) + w(s1.critic)), rtol=1e-6
+        )
+    assert not np.array_equal(w(s1.critic), w(state.critic))
+    np.testing.assert_array_equal(s3.learner_step, 3)
 
 
 @pytest.mark.parametrize(

@@ -308,7 +308,7 @@ def init(config: AgentConfig, env: EnvFns, keys: jax.Array) -> TrainState:
     parts = build(config, env)
     if keys.ndim != 1:
         raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
-    return jax.jit(jax.vmap(lambda k: _init_lane(parts, k)))(keys)
+    return jax.jit(over_lanes(config, lambda k: _init_lane(parts, k)))(keys)
 
 
 def act_step(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, Any]]:

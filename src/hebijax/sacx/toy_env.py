@@ -11,10 +11,13 @@ sequences of 50 steps.
 Observation [cos q, sin q, qdot / 5]; action in [-1, 1] scaled by the gear. Tasks (rewards in
 [0, 1]):
 - "hang_still": r = (1 + cos q)/2 * exp(-qdot^2)  (1 hanging at rest),
-- "swing_up":   r = (1 - cos q)/2                  (1 upright).
+- "swing_up":   r = ((1 - cos q)/2)^2              (1 upright).
 The last task, "swing_up", is the main task for SAC-Q. Known answer: a policy that lifts the pole
-straight up reaches the top in under 1 s, so its mean swing-up reward per step can exceed 0.8;
-a random (sigma = 0.65) policy stays near the bottom, with mean swing-up reward below 0.1.
+straight up and balances it there reaches the top in under 1 s, so its mean swing-up reward per
+step can exceed 0.8; spinning the pole at full torque gives about 3/8 (the mean of
+((1 - cos q)/2)^2 over a uniform angle), the initial random policy (sigma ~ 0.65) stays near the
+bottom with a mean below 0.2. The square makes balancing clearly better than spinning (with the
+unsquared reward, 0.5 vs 1, learning stalled on spinning for ~80 episodes).
 The initial angle and velocity are uniform in [-0.2, 0.2] (rad, rad/s).
 """
 
