@@ -250,3 +250,44 @@ def test_render_small_image():
     image = render.render_creature("daisy4", width=64, height=48)
     assert image.shape == (48, 64, 3) and image.dtype == np.uint8
     assert image.std() > 5  # not a blank frame
+
+
+def test_creature_hashable_by_identity():
+    c = creatures.load("daisy4")
+    assert hash(c) == hash(creatures.load("daisy4"))  # cached: the same object
+    assert {c: 1}[c] == 1
+
+
+def test_joint_validation_and_mirror():
+    from hebijax.creatures.design import Joint, mirror_joint
+
+    with pytest.raises(ValueError, match="model 'X9-1' not in"):
+        Joint("j", "X9-1", 0.0, -1.0, 1.0, -0.1, 0.1)
+    with pytest.raises(ValueError, match="default 2.0 outside range"):
+        Joint("j", "X8-9", 2.0, -1.0, 1.0, -0.1, 0.1)
+    with pytest.raises(ValueError, match="α\\+δ leaves"):
+        Joint("j", "X8-9", 0.9, -1.0, 1.0, -0.1, 0.2)  # 0.9 + 0.2 = 1.1 > 1.0
+    # Left elbow α = −1.9, range (−2.6, 0.5), δ (−0.6, 0.6) → right: 1.9, (−0.5, 2.6), (−0.6, 0.6).
+    right = mirror_joint(Joint("l", "X8-9", -1.9, -2.6, 0.5, -0.6, 0.5), "r")
+    assert (right.default, right.low, right.high, right.d_low, right.d_high) == (
+        1.9,
+        -0.5,
+        2.6,
+        -0.5,
+        0.6,
+    )
+
+
+def test_left_right_mirror_symmetry():
+    # The default pose is mirror-symmetric: every right foot point is a left one with y negated.
+    for name in ("daisy6", "dog", "flori"):
+        c = creatures.load(name)
+        d = _kinematics(c, np.array(c.spec.init_qpos))
+        pts = np.array([[d.site_xpos[i] for i in f] for f in c.spec.foot_site_ids])  # [n, j, 3]
+        left, right = pts[0::2], pts[1::2]  # legs come in (left, right) pairs
+        mirrored = right * np.array([1.0, -1.0, 1.0])
+        assert np.allclose(
+            np.sort(left.reshape(-1, 3), axis=0),
+            np.sort(mirrored.reshape(-1, 3), axis=0),
+            atol=1e-6,
+        )

@@ -103,7 +103,11 @@ def build_xml(name: str, terrain_name: str = "flat") -> str:
 
 @functools.cache
 def load(name: str, terrain: str = "flat") -> Creature:
-    """Compiled creature by name; `ValueError` lists the known names / terrains."""
+    """Compiled creature by name; `ValueError` lists the known names / terrains.
+
+    Cached: callers share one `Creature`, so never mutate its `mj_model`; for a private copy use
+    `mujoco.MjModel.from_xml_string(build_xml(name, terrain))`.
+    """
     des = creature_design(name)
     m = mujoco.MjModel.from_xml_string(build_xml(name, terrain))
     spec = resolve_spec(m, des, terrain)

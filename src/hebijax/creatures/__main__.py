@@ -1,8 +1,8 @@
 """`python -m hebijax.creatures [--json] [--write-xml]`: the zoo table, or regenerate xml/.
 
 Columns: name, legs, act_dim, feet, points_per_foot, mass_kg, obs_dim. obs_dim comes from
-`hebijax.env.obs_dim` when that module is importable, else from the paper's formula (appendix,
-Table 4 with h = 2): O = 11·A + h·(2 + n·j·3 + 3)... with h = 2, i.e. 11·A + 2·(2 + 3·n·j + 3).
+`hebijax.env.obs_dim` (default EnvConfig) when that module is importable, else from the paper's
+formula (appendix, Table 4): O = 11·A + h·(2 + 3·n·j + 3) with history h = 2.
 """
 
 from __future__ import annotations

@@ -47,9 +47,12 @@ class CreatureSpec:
     pedestal_geom_ids: tuple[int, ...]  # empty unless terrain == "pedestals"
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Creature:
-    """A compiled creature. Not a pytree: jitted code closes over it."""
+    """A compiled creature. Not a pytree: jitted code closes over it.
+
+    Hashed and compared by identity (`eq=False`), so it can also be a static jit argument.
+    """
 
     mj_model: mujoco.MjModel
     mjx_model: mjx.Model

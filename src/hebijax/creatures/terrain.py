@@ -8,7 +8,8 @@ MuJoCo's midphase so that moved static geoms are collided correctly.
 
 Collision bits: the floor has contype 1, the pedestals contype 2 (both conaffinity 0); robot
 collision geoms (feet, marked limbs, torso box) have conaffinity 3, so they touch both and never
-each other. MJX's broadphase keeps at most `MAX_GEOM_PAIRS` candidate pairs per geom-type group.
+each other. MJX's broadphase keeps at most `MAX_GEOM_PAIRS` candidate pairs per geom-type group
+and the `MAX_CONTACT_POINTS` deepest contacts (pedestal terrain only).
 
 Shape letters: P pedestals.
 """
@@ -31,6 +32,8 @@ PEDESTAL_CLEAR = 0.75  # m; tiles centred within ±0.75 m are left out: a flat �
 PEDESTAL_HALF_HEIGHT = 0.25  # m; tops at h, bottoms at h − 0.5 (below the floor) [E]
 # MJX broadphase: at most this many candidate pairs per geom-type group (6 feet × 4 tiles) [E].
 MAX_GEOM_PAIRS = 24
+# ... and at most this many contacts in all (the deepest are kept), so the solver stays small [E].
+MAX_CONTACT_POINTS = 48
 
 FLOOR_BITS = 1
 PEDESTAL_BITS = 2
@@ -98,6 +101,7 @@ def _add_pedestals(spec: mujoco.MjSpec) -> None:
             conaffinity=0,
         )
     spec.add_numeric(name="max_geom_pairs", data=[float(MAX_GEOM_PAIRS)])
+    spec.add_numeric(name="max_contact_points", data=[float(MAX_CONTACT_POINTS)])
     # MuJoCo C's midphase keeps the static world geoms' bounding volumes from compile time, so it
     # would miss moved pedestals; without it, CPU MuJoCo sees the moved boxes (MJX has no midphase).
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
