@@ -291,3 +291,26 @@ def test_left_right_mirror_symmetry():
             np.sort(mirrored.reshape(-1, 3), axis=0),
             atol=1e-6,
         )
+
+
+def test_cli_table(capsys):
+    assert cli.main([]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].split() == [
+        "name",
+        "legs",
+        "act_dim",
+        "feet",
+        "points_per_foot",
+        "mass_kg",
+        "obs_dim",
+    ]
+    assert len(lines) == 1 + len(creatures.names())
+    assert lines[1].split()[:3] == ["daisy6", "6", "18"]
+
+
+def test_render_cli_unknown_creature(capsys, tmp_path):
+    from hebijax import render
+
+    assert render.main(["--creature", "spider", "--out", str(tmp_path / "x.png")]) == 2
+    assert "known creatures" in capsys.readouterr().err

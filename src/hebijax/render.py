@@ -95,9 +95,13 @@ def main(argv: list[str] | None = None) -> int:
     except RuntimeError as err:
         print(f"render: {err}", file=sys.stderr)
         return 2
-    image = render_creature(
-        args.creature, args.terrain, args.width, args.height, args.h_max, args.seed
-    )
+    try:
+        image = render_creature(
+            args.creature, args.terrain, args.width, args.height, args.h_max, args.seed
+        )
+    except ValueError as err:  # unknown creature or terrain: the message lists the known ones
+        print(f"render: {err}", file=sys.stderr)
+        return 2
     import matplotlib
 
     matplotlib.use("Agg")

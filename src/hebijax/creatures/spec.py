@@ -12,6 +12,7 @@ import numpy as np
 from mujoco import mjx
 
 from hebijax.creatures import design as dz
+from hebijax.creatures import parts
 from hebijax.creatures import terrain as tr
 
 
@@ -67,8 +68,6 @@ def _id(m: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
 
 
 def _foot_sites(m: mujoco.MjModel, d: dz.Design) -> tuple[tuple[int, ...], ...]:
-    from hebijax.creatures import parts
-
     feet = []
     for leg in d.legs:
         j = parts.FEET[leg.foot.kind].points
