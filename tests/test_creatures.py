@@ -314,3 +314,53 @@ def test_render_cli_unknown_creature(capsys, tmp_path):
 
     assert render.main(["--creature", "spider", "--out", str(tmp_path / "x.png")]) == 2
     assert "known creatures" in capsys.readouterr().err
+
+
+def _push(name, vx=0.5, settle=200, steps=200):
+    """CPU MuJoCo: settle under a PD hold, give the torso vx (m/s), roll on for `steps` (0.5 s)."""
+    c = creatures.load(name)
+    m, s = c.mj_model, c.spec
+    d = mujoco.MjData(m)
+    d.qpos[:] = s.init_qpos
+    alpha, qa, va = np.array(s.default_pose), list(s.joint_qpos_adr), list(s.joint_dof_adr)
+    wheels = list(s.wheel_qpos_adr)
+    for t in range(settle + steps):
+        if t == settle:
+            d.qvel[0] = vx
+            x0, w0 = d.qpos[0], d.qpos[wheels].copy()
+        d.ctrl[:] = PD_KP * (alpha - d.qpos[qa]) - PD_KD * d.qvel[va]
+        mujoco.mj_step(m, d)
+    return d.qpos[0] - x0, d.qvel[0], d.qpos[wheels] - w0
+
+
+def test_passive_skates_roll_without_slipping():
+    dx, vx, turned = _push("flori_skates")
+    # Rolling: each wheel turns by dx / r (r = 0.035 m), e.g. 0.23 m → 6.7 rad.
+    assert dx > 0.15
+    np.testing.assert_allclose(turned * 0.035, dx, rtol=0.05)
+    # Plates slide and stop; skates keep most of their speed.
+    _, vx_plate, _ = _push("flori")
+    assert vx > 0.35 and vx > 3 * abs(vx_plate)
+
+
+def test_part_files_carry_hebi_numbers():
+    # HEBI.md §1.2 / §4: X8 output 0.045 m along z, X5 0.031 m; heavy bracket (0, −0.0225, 0.055).
+    def model(name):
+        return mujoco.MjModel.from_xml_string(partsxml.all_parts_xml()[name])
+
+    for name, mass, offset in (
+        ("X8-16", 0.5, 0.045),
+        ("X8-9", 0.48, 0.045),
+        ("X5-4", 0.335, 0.031),
+    ):
+        m = model(name)
+        assert m.body_mass[1] == pytest.approx(mass)
+        assert np.allclose(m.site_pos[m.site("output").id], [0, 0, offset])
+    m = model("X5HeavyLeftInside")
+    assert m.body_mass[1] == pytest.approx(0.215)
+    assert np.allclose(m.site_pos[m.site("output").id], [0, -0.0225, 0.055])
+    m = model("tube")  # 0.325 m, twist π: 0.402 kg, output (0.325, 0, 0)
+    assert m.body_mass[1] == pytest.approx(0.402)
+    assert np.allclose(m.site_pos[m.site("output").id], [0.325, 0, 0], atol=1e-9)
+    m = model("plate_foot")
+    assert m.nsite == 2 + 8 and m.body_mass[1] == pytest.approx(0.30)
