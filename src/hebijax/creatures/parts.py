@@ -92,8 +92,8 @@ BRACKETS: dict[str, BracketPart] = {
         "X5LightRight", 0.100, (0.0, -0.0215, 0.02), (0.0, -0.043, 0.04), (_HP, 0, 0)
     ),
 }
-# Bracket inertia [E]: a uniform box of the heavy-bracket side plate size (87.5×77.5×15 mm [D: HD
-# mesh PM-2150-01L]) scaled to the bracket mass.
+# Bracket inertia [E]: a uniform 6 cm cube of the bracket's mass, about the envelope of the heavy
+# bracket's plates (62.5×10×50 and 87.5×77.5×15 mm [D: HD meshes PM-2149-01, PM-2150-01L]).
 BRACKET_BOX_HALF: Vec3 = (0.03, 0.03, 0.03)
 
 TUBE_RADIUS = 0.016  # [S: HD link.xacro, tube Ø32 mm]
