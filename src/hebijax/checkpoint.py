@@ -12,6 +12,7 @@ import pathlib
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 import orbax.checkpoint as ocp
 
 
@@ -21,13 +22,32 @@ def _to_items(state) -> dict:
     return {f"{i:05d}": leaf for i, leaf in enumerate(leaves) if leaf.size > 0}
 
 
+def _host_copy(x):
+    """A host (numpy) copy; typed PRNG keys travel as their raw key data."""
+    if jnp.issubdtype(x.dtype, jax.dtypes.prng_key):
+        return np.asarray(jax.random.key_data(x))
+    return np.asarray(x)
+
+
 def _from_items(items: dict, abstract_state):
+    """Rebuild the state through one jitted function of host arrays, exactly as `init` builds
+    it, so the restored leaves carry the same placement as a fresh state and the first chunk
+    after a restore reuses the compiled program instead of compiling it again."""
     leaves, treedef = jax.tree.flatten(abstract_state)
-    full = [
-        items[f"{i:05d}"] if leaf.size > 0 else jnp.zeros(leaf.shape, leaf.dtype)
-        for i, leaf in enumerate(leaves)
-    ]
-    return jax.tree.unflatten(treedef, full)
+    host = {k: _host_copy(v) for k, v in items.items()}
+
+    def rebuild(host_items):
+        full = []
+        for i, leaf in enumerate(leaves):
+            if leaf.size == 0:
+                full.append(jnp.zeros(leaf.shape, leaf.dtype))
+            elif jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key):
+                full.append(jax.random.wrap_key_data(host_items[f"{i:05d}"]))
+            else:
+                full.append(host_items[f"{i:05d}"])
+        return jax.tree.unflatten(treedef, full)
+
+    return jax.jit(rebuild)(host)
 
 
 class Checkpointer:

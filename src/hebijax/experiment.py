@@ -22,6 +22,7 @@ import numpy as np
 
 from hebijax import env as henv
 from hebijax import rewards, tasks
+from hebijax.config import ConfigError
 from hebijax.evaluate import SequenceRecord
 from hebijax.sacx import agent
 from hebijax.sacx.types import EnvFns
@@ -115,7 +116,11 @@ def build(cfg, built: dict) -> Experiment:
     env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift)
     offset, scale = observation_scaling(creature, env_cfg)
     agent_cfg = dataclasses.replace(built["agent"], obs_offset=offset, obs_scale=scale)
-    agent_cfg.validate_for_env(env_fns)
+    try:
+        agent_cfg.validate_for_env(env_fns)
+    except ValueError as err:
+        message = str(err).replace("AgentConfig.", "")
+        raise ConfigError(f"config.agent.{message}") from None
     return Experiment(
         creature=creature,
         task_names=names,

@@ -1,0 +1,217 @@
+"""The experiment system end to end on CPU: configs, train, exact resume, signals, errors."""
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import jax
+import numpy as np
+import pytest
+
+from hebijax import configs, train
+from hebijax.checkpoint import Checkpointer
+from hebijax.config import load_experiment
+
+EXPERIMENTS = pathlib.Path(__file__).resolve().parents[1] / "experiments"
+TINY = f"--config={EXPERIMENTS / 'tiny.py'}"
+
+CONFIG_ARGS = [
+    "single_task.py:daisy4,walk_forward",
+    "single_task.py:daisy3,stand_upright",
+    "multi_task.py:daisy6",
+    "reach_target.py:daisy4,sac_q",
+    "reach_target.py:florence,baseline",
+    "rough_terrain.py:daisy4,4",
+    "skates.py:florence_skates,multi",
+    "real_robot.py",
+    "quickstart.py",
+    "tiny.py:dog,stand_upright+walk_forward,sac_u",
+]
+
+
+@pytest.mark.parametrize("spec", CONFIG_ARGS)
+def test_every_experiment_config_loads_and_validates(spec):
+    cfg = load_experiment(str(EXPERIMENTS / spec))
+    built = configs.validate(cfg)
+    assert built["tasks"] == configs.task_names(cfg)
+    assert built["agent"].total_env_steps == cfg.budget_episodes * built["env"].episode_steps
+    json.loads(cfg.to_json_best_effort())
+
+
+def test_paper_budgets_are_three_times_the_paper():
+    # Table 1: Daisy4 WalkForward 160 episodes -> 480; Dog StandUpright 30 -> 90; "<20" -> 60.
+    assert (
+        load_experiment(str(EXPERIMENTS / "single_task.py:daisy4,walk_forward")).budget_episodes
+        == 480
+    )
+    assert (
+        load_experiment(str(EXPERIMENTS / "single_task.py:dog,stand_upright")).budget_episodes == 90
+    )
+    assert (
+        load_experiment(str(EXPERIMENTS / "single_task.py:daisy6,stand_upright")).budget_episodes
+        == 60
+    )
+
+
+MALFORMED = [
+    (["--config.sede=1"], "config.sede"),
+    (["--config.agent.lrr=1"], "config.agent.lrr"),
+    (["--config.num_seeds=two"], "config.num_seeds"),
+    (["--config.num_seeds=0"], "config.num_seeds"),
+    (["--config.budget_episodes=-5"], "config.budget_episodes"),
+    (["--config.chunk_episodes=0"], "config.chunk_episodes"),
+    (["--config.creature=daisy5"], "config.creature"),
+    (["--config.tasks=walk_sideways"], "config.tasks"),
+    (["--config.tasks=lift_foot_5"], "config.tasks"),
+    (["--config.terrain=lava"], "config.terrain"),
+    (["--config.agent.batch_size=-1"], "config.agent.batch_size"),
+    (["--config.agent.learning_rate=0"], "config.agent.learning_rate"),
+    (["--config.agent.discount=1.5"], "config.agent.discount"),
+    (["--config.agent.scheduler=sac_z"], "config.agent.scheduler"),
+    (["--config.agent.segment_length=7"], "segment_length"),
+    (["--config.env.episode_steps=25"], "config.env.episode_steps"),
+    (["--config.env.h_max=-0.1"], "config.env.h_max"),
+    (["--config.eval.success_rate=2"], "config.eval.success_rate"),
+    (["--config.h_lift=0"], "config.h_lift"),
+    (["--config.tasks=stand_upright,walk_forward"], "config.agent.scheduler"),
+]
+
+
+@pytest.mark.parametrize("extra,field", MALFORMED)
+def test_malformed_config_is_one_line_naming_the_field(extra, field, tmp_path, capsys):
+    code = train.cli([TINY, *extra, f"--workdir={tmp_path / 'w'}"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1, err
+    assert field in err[0] and "Traceback" not in err[0]
+
+
+def test_daisy3_has_no_lift_foot_1(tmp_path, capsys):
+    code = train.cli(
+        [f"--config={EXPERIMENTS / 'tiny.py'}:daisy3,lift_foot_1", f"--workdir={tmp_path}"]
+    )
+    assert code == 2 and "lift_foot_1" in capsys.readouterr().err
+
+
+def test_missing_workdir_and_unknown_flag(capsys):
+    assert train.cli([TINY]) == 2
+    assert train.cli([TINY, "--workdir=/tmp/x", "--verbose=1"]) == 2
+    err = capsys.readouterr().err
+    assert "--workdir=DIR is required" in err and "unknown flags ['verbose']" in err
+
+
+def _raw(x):
+    if jax.numpy.issubdtype(x.dtype, jax.dtypes.prng_key):
+        return np.asarray(jax.random.key_data(x))
+    return np.asarray(x)
+
+
+def _final_state(workdir: pathlib.Path, cfg_args):
+    cfg, built, _ = train.parse_and_validate([TINY, *cfg_args, f"--workdir={workdir}"])
+    from hebijax.experiment import build
+
+    exp = build(cfg, built)
+    ckpt = Checkpointer(workdir / "checkpoints", 3)
+    state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+    ckpt.close()
+    return state, host
+
+
+@pytest.fixture(scope="module")
+def straight_run(tmp_path_factory):
+    """4 chunks of the tiny config in one go: the reference for exact resume."""
+    workdir = tmp_path_factory.mktemp("straight")
+    assert train.cli([TINY, f"--workdir={workdir}"]) == 0
+    return workdir
+
+
+def test_tiny_run_writes_every_artifact(straight_run):
+    for name in ("config.json", "metrics.jsonl", "episodes.jsonl", "results.json", "report.md"):
+        assert (straight_run / name).exists(), name
+    metrics = [json.loads(x) for x in (straight_run / "metrics.jsonl").read_text().splitlines()]
+    assert [m["episodes"] for m in metrics] == [1, 2, 3, 4]
+    # Pace numbers: 20-step tiny episodes at 25 ms -> 4 episodes = 80 steps = 2 s of robot time.
+    assert metrics[-1]["env_steps"] == 80
+    assert metrics[-1]["robot_hours"] == pytest.approx(2.0 / 3600)
+    assert "lane1/learner/critic_loss" in metrics[-1]
+    results = json.loads((straight_run / "results.json").read_text())
+    assert len(results["lanes"]) == 2 and results["aggregate"]["num_episodes"] == 4
+    assert list(straight_run.glob("tb/events.out.tfevents.*"))
+
+
+def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
+    """Train, interrupt with SIGINT after the first checkpoint, resume: bitwise the same run."""
+    workdir = tmp_path / "resumed"
+
+    def interrupt_after_first_checkpoint():
+        deadline = time.time() + 600
+        while time.time() < deadline and not (workdir / "checkpoints" / "1").exists():
+            time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    previous = signal.getsignal(signal.SIGINT)
+    watcher = threading.Thread(target=interrupt_after_first_checkpoint, daemon=True)
+    watcher.start()
+    try:
+        assert train.cli([TINY, f"--workdir={workdir}"]) == 0
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    watcher.join()
+    _, host = _final_state(workdir, [])
+    assert 1 <= host["chunk"] < 4  # stopped early, with a checkpoint
+    assert train.cli([TINY, f"--workdir={workdir}"]) == 0  # resumes to the budget
+    a, host_a = _final_state(straight_run, [])
+    b, host_b = _final_state(workdir, [])
+    assert host_a["chunk"] == host_b["chunk"] == 4
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(_raw(x), _raw(y))
+    assert (straight_run / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
+
+
+def test_workdir_of_another_config_is_refused(straight_run, capsys):
+    assert train.cli([TINY, "--config.seed=5", f"--workdir={straight_run}"]) == 2
+    assert "different config (fields ['seed'])" in capsys.readouterr().err
+
+
+_SAVER = textwrap.dedent(
+    """
+    import sys, numpy as np
+    from hebijax.checkpoint import Checkpointer
+    ckpt = Checkpointer(sys.argv[1], keep=2)
+    step = (ckpt.latest_step() or 0) + 1
+    state = {"w": np.full((2_000_000,), float(step), np.float32), "n": np.asarray(step)}
+    print("saving", flush=True)
+    ckpt.save(step, state, {"chunk": step})
+    ckpt.close()
+    """
+)
+
+
+def test_sigkill_during_save_leaves_previous_checkpoint(tmp_path):
+    """Loop: commit a checkpoint, then SIGKILL a second save at varying moments."""
+    directory = tmp_path / "ckpt"
+    env = os.environ | {"JAX_PLATFORMS": "cpu"}
+    run = [sys.executable, "-c", _SAVER, str(directory)]
+    assert subprocess.run(run, env=env, capture_output=True).returncode == 0
+    for delay in (0.0, 0.05, 0.15, 0.3, 0.6):
+        proc = subprocess.Popen(run, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+        proc.stdout.readline()  # "saving": the save has started
+        time.sleep(delay)
+        proc.kill()
+        proc.wait()
+        ckpt = Checkpointer(directory, keep=2)
+        step = ckpt.latest_step()
+        abstract = {
+            "w": jax.ShapeDtypeStruct((2_000_000,), np.float32),
+            "n": jax.ShapeDtypeStruct((), np.asarray(0).dtype),
+        }
+        state, host = ckpt.restore(abstract)
+        ckpt.close()
+        assert host["chunk"] == step and int(state["n"]) == step
+        assert float(state["w"][0]) == float(step)
