@@ -289,7 +289,10 @@ def test_learns_swing_up_and_reproduces_bitwise(env):
 
     Stated return: mean per-step swing-up reward over the last 5 episodes >= 0.75 (holding the
     pole upright is 1; the initial policy reaches < 0.2, spinning the pole about 0.4). The same
-    seed reproduces the first 10 episodes of the curve bit for bit.
+    seed reproduces the first 10 episodes of the curve bit for bit. Toy-size settings: 64-unit
+    nets, Adam 1e-3 and target copies every 100 updates (the seed's 2e-4 / 1000 are meant for
+    millions of steps). Measured (2026-12-13, CPU): episodes 1-2 ~0.01, a spinning plateau ~0.44
+    for episodes 3-18, balancing from episode ~20, last 5 episodes 0.859.
     """
     curve = _learning_curve(env, LEARN_EPISODES)
     assert curve[:3].mean() < 0.2, curve[:3]
