@@ -30,6 +30,10 @@ PAPER = {
     "flori_skates": (12, 238),
 }
 NAMES = [n for n in PAPER if n in creatures.names()]
+# Always-on rollouts cover every code path (1-point feet, 8-point plates, skate wheels) at one MJX
+# compile each (~20-120 s on the shared 2-core CPU); the other creatures are `slow`.
+FAST = ("daisy4", "florence", "florence_skates")
+SOME = [n if n in FAST else pytest.param(n, marks=pytest.mark.slow) for n in NAMES]
 CFG = env.EnvConfig(episode_steps=200, sequence_steps=100)
 B, T = 4, 250  # lanes, control steps per chunk
 NAN_AT = ((0, 10, 0), (1, 20, 0), (1, 20, 1))  # (lane, step, joint) of NaN action entries
@@ -106,28 +110,35 @@ def test_obs_layout_is_contiguous_and_complete():
     assert stops == 168 and lay["filter"] == slice(72, 132) and lay["target"] == slice(166, 168)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", SOME)
 def test_rollout_finite_traced_once_and_estimates_exact(name):
-    """4 lanes × 250 random-action steps; reused below. Estimates vs simulator truth."""
-    env.TRACE_COUNT.pop(name, None)
+    """4 lanes × 250 random-action steps; reused below. Estimates vs simulator truth.
+
+    Roll and the yaw-free frame F_H are undefined at pitch ±π/2 (a biped fallen on its face): the
+    comparison uses the steps with |pitch| < 1.2 rad (there: measured errors ≤ 6e-7).
+    """
     state, obs0, obs, proprio, info, extra = rollout(name)
     cr = creature(name)
     assert obs.shape == (B, T, env.obs_dim(cr, CFG)) and obs0.shape == (B, obs.shape[-1])
     assert np.all(np.isfinite(obs)) and np.all(np.isfinite(obs0))
     for leaf in jax.tree.leaves((proprio, info)):
         assert np.all(np.isfinite(leaf))
-    # a second chunk from the final state reuses the compiled program: no retrace
+    # `step` was traced once for this creature; a second chunk from the final state reuses the
+    # compiled program (no retrace)
+    assert env.TRACE_COUNT[name] == 1
     _, chunk = programs(name)
     chunk(state, jax.random.split(jax.random.key(2), B), nan_mask(cr.spec.act_dim))
-    assert env.TRACE_COUNT.get(name, 0) <= 1
+    assert env.TRACE_COUNT[name] == 1
     priv = info["privileged"]
-    assert np.abs(proprio.roll - priv["roll"]).max() < 1e-3
+    ok = np.abs(np.asarray(priv["pitch"])) < 1.2  # [B, T]
+    assert ok.mean() > 0.1
     assert np.abs(proprio.pitch - priv["pitch"]).max() < 1e-3
-    assert np.abs(proprio.feet - extra["true_feet"]).max() < 1e-4
+    assert np.abs(proprio.roll - priv["roll"])[ok].max() < 1e-3
+    assert np.abs(proprio.feet - extra["true_feet"])[ok].max() < 1e-4
     assert np.abs(priv["height"]).max() < 1.5  # nothing flew off
 
 
-@pytest.mark.parametrize("name", NAMES[:1])
+@pytest.mark.parametrize("name", FAST)
 def test_rollout_info_nan_truncation_and_layout(name):
     _, _, obs, proprio, info, extra = rollout(name)
     cr = creature(name)
@@ -151,6 +162,20 @@ def test_rollout_info_nan_truncation_and_layout(name):
     np.testing.assert_array_equal(feet[:, 1:, 1], proprio.feet_prev[:, 1:])
     filt = obs[..., lay["filter"]].reshape(B, T, cr.spec.act_dim, 5)
     np.testing.assert_array_equal(filt[..., -1], extra["newest_setpoint"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NAMES)
+def test_ten_thousand_random_steps_finite(name):
+    """10 000 env steps per creature: 10 episodes of 250 steps × 4 lanes, same programs."""
+    reset, chunk = programs(name)
+    mask = jnp.zeros((B, T, creature(name).spec.act_dim), bool)
+    for i in range(10):
+        state, obs0, _ = reset(jax.random.split(jax.random.key(100 + i), B))
+        state, (obs, proprio, info, _) = chunk(state, jax.random.split(jax.random.key(i), B), mask)
+        for leaf in jax.tree.leaves((obs0, obs, proprio, info, state.data.qpos)):
+            assert np.all(np.isfinite(leaf)), f"episode {i}"
+    assert env.TRACE_COUNT[name] == 1
 
 
 def test_bad_action_fails_at_trace_time():
