@@ -1,4 +1,20 @@
-"""Headless still images of creatures: `python -m hebijax.render --creature NAME --out FILE.png`.
+"""Headless images and policy videos of creatures.
+
+    python -m hebijax.render --creature NAME --out FILE.png            # a still, default pose
+    python -m hebijax.render --workdir DIR --task T --out FILE.mp4 \
+        [--lane 0] [--steps N] [--width W --height H] [--seed S]       # a trained policy
+
+Shape letters: T control steps rendered, Q = nq (qpos size), H, W image height and width.
+
+The policy video restores the run's latest checkpoint (config.json + checkpoints/ of a
+``hebijax.train`` workdir), takes lane L's policy parameters and rolls out the deterministic
+policy, a = clip(μ_T(s), -1, 1) (the mean of intention T's Gaussian head), in the unbatched env
+for N control steps (default one episode) from a reset with key `seed`. The rollout runs as one
+jitted scan; each control step's qpos is copied into a host `mujoco.MjData` and drawn by
+`mujoco.Renderer` with a camera tracking the torso (shadows and reflections off: software
+rasterisation on CPU). The video plays in real time (fps = 1 / control_dt = 40) and is written
+with mediapy through an ffmpeg binary (PATH, else the `imageio-ffmpeg` package); without one the
+frames are written as PNGs into a folder and a message says so.
 
 The OpenGL backend is chosen before MuJoCo is imported: `MUJOCO_GL` if set, else the first of
 egl, osmesa that can make a context (probed in a subprocess); if none works the command stops
@@ -8,12 +24,19 @@ with a message naming what was tried and how to fix it.
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import pathlib
+import shutil
 import subprocess
 import sys
 
 BACKENDS = ("egl", "osmesa")
 _PROBE = "import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()"
+
+
+class RenderError(ValueError):
+    """A bad render request (unknown task or lane, no checkpoint); the message is one line."""
 
 
 def choose_gl_backend() -> str:
@@ -44,6 +67,22 @@ def choose_gl_backend() -> str:
     )
 
 
+def _camera(m, d, body_id: int, tracking: bool, terrain: str):
+    """A free camera looking at the body's subtree com (following it when `tracking`)."""
+    import mujoco
+    import numpy as np
+
+    cam = mujoco.MjvCamera()
+    if tracking:
+        cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        cam.trackbodyid = body_id
+    cam.lookat[:] = d.subtree_com[body_id]
+    extent = float(np.ptp(d.geom_xpos[m.geom_bodyid > 0], axis=0).max())
+    cam.distance = 2.0 * max(extent, 0.6) + (3.0 if terrain == "pedestals" and not tracking else 0)
+    cam.azimuth, cam.elevation = 135.0, -20.0 if terrain == "flat" else -35.0
+    return cam
+
+
 def render_creature(
     name: str,
     terrain: str = "flat",
@@ -70,45 +109,255 @@ def render_creature(
     d = mujoco.MjData(m)
     d.qpos[:] = c.spec.init_qpos
     mujoco.mj_forward(m, d)
-    cam = mujoco.MjvCamera()
-    cam.lookat[:] = d.subtree_com[c.spec.torso_body_id]
-    extent = float(np.ptp(d.geom_xpos[m.geom_bodyid > 0], axis=0).max())
-    cam.distance = 2.2 * max(extent, 0.6) + (3.0 if terrain == "pedestals" else 0.0)
-    cam.azimuth, cam.elevation = 135.0, -20.0 if terrain == "flat" else -35.0
+    cam = _camera(m, d, c.spec.torso_body_id, False, terrain)
     with mujoco.Renderer(m, height=height, width=width) as renderer:
         renderer.update_scene(d, camera=cam)
         return renderer.render().copy()
 
 
+def _read_config(workdir: pathlib.Path) -> dict:
+    path = workdir / "config.json"
+    if not path.is_file():
+        raise RenderError(f"--workdir={workdir}: not a hebijax.train run (no config.json)")
+    return json.loads(path.read_text())
+
+
+def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps) -> None:
+    """One-line errors for what can be checked before anything is built or compiled."""
+    tasks = tuple(t.strip() for t in cfg["tasks"].split(",") if t.strip())
+    if task not in tasks:
+        raise RenderError(
+            f"--task={task!r}: not a task of the run in {workdir}; its tasks: {tasks}"
+        )
+    if not 0 <= lane < cfg["num_seeds"]:
+        raise RenderError(f"--lane={lane}: the run has lanes 0..{cfg['num_seeds'] - 1}")
+    if steps is not None and (not isinstance(steps, int) or steps < 1):
+        raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
+    ckpt = workdir / "checkpoints"
+    if not ckpt.is_dir() or not any(p.name.isdigit() for p in ckpt.iterdir()):
+        raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>)")
+
+
+def restore_policy(workdir: pathlib.Path, lane: int = 0):
+    """(Experiment, lane's policy params, host counters) from the run's latest checkpoint."""
+    import jax
+    import ml_collections
+
+    from hebijax import configs
+    from hebijax.checkpoint import Checkpointer
+    from hebijax.experiment import build
+
+    cfg = ml_collections.ConfigDict(_read_config(workdir))
+    exp = build(cfg, configs.validate(cfg))
+    ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
+    try:
+        state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+    finally:
+        ckpt.close()
+    return exp, jax.tree.map(lambda x: x[lane], state.policy), host
+
+
+def rollout_fn(exp, task: str, steps: int):
+    """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
+    task, geom_pos [G, 3] of the episode's terrain, target [2] world-frame ReachTarget target):
+    the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan)."""
+    import jax
+    import jax.numpy as jnp
+
+    from hebijax.sacx import agent
+
+    k = exp.task_names.index(task)
+    nets = agent.build(exp.agent_config, exp.env_fns).nets
+
+    def run(params, key):
+        env_state, obs = exp.env_fns.reset(key)
+
+        def body(carry, _):
+            env_state, obs = carry
+            mean, _ = nets.policy_apply(params, obs)  # [K, A]
+            action = jnp.clip(mean[k], -1.0, 1.0)  # [A]
+            env_state, obs, rewards, _ = exp.env_fns.step(env_state, action)
+            return (env_state, obs), (env_state.data.qpos, rewards[k])
+
+        (last, _), (qpos, reward) = jax.lax.scan(body, (env_state, obs), None, length=steps)
+        return qpos, reward, last.model_fields["geom_pos"], last.target
+
+    return jax.jit(run)
+
+
+def rollout(exp, policy, task: str, steps: int, seed: int = 0) -> dict:
+    """`rollout_fn` run once from key `seed`, as host arrays: qpos, reward, geom_pos, target."""
+    import jax
+    import numpy as np
+
+    out = rollout_fn(exp, task, steps)(policy, jax.random.key(seed))
+    return dict(zip(("qpos", "reward", "geom_pos", "target"), map(np.asarray, out), strict=True))
+
+
+def _add_target_marker(scene, xy) -> None:
+    import mujoco
+    import numpy as np
+
+    if scene.ngeom >= scene.maxgeom:
+        return
+    mujoco.mjv_initGeom(
+        scene.geoms[scene.ngeom],
+        mujoco.mjtGeom.mjGEOM_SPHERE,
+        np.array([0.06, 0.0, 0.0]),
+        np.array([xy[0], xy[1], 0.06]),
+        np.eye(3).reshape(-1),
+        np.array([0.9, 0.15, 0.1, 1.0], np.float32),
+    )
+    scene.ngeom += 1
+
+
+def render_rollout(exp, traj: dict, width: int = 320, height: int = 240):
+    """RGB frames [T, H, W, 3] uint8 of a rollout, camera tracking the torso."""
+    import mujoco
+    import numpy as np
+
+    from hebijax import creatures
+
+    spec = exp.creature.spec
+    m = mujoco.MjModel.from_xml_string(creatures.build_xml(spec.name, spec.terrain))
+    m.geom_pos[:] = traj["geom_pos"]
+    m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
+    m.vis.global_.offheight = max(m.vis.global_.offheight, height)
+    d = mujoco.MjData(m)
+    d.qpos[:] = spec.init_qpos
+    mujoco.mj_forward(m, d)
+    cam = _camera(m, d, spec.torso_body_id, True, spec.terrain)
+    frames = np.zeros((len(traj["qpos"]), height, width, 3), np.uint8)
+    with mujoco.Renderer(m, height=height, width=width) as renderer:
+        for t, q in enumerate(traj["qpos"]):
+            d.qpos[:] = q
+            mujoco.mj_forward(m, d)
+            renderer.update_scene(d, camera=cam)
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+            if exp.env_config.use_target:
+                _add_target_marker(renderer.scene, traj["target"])
+            frames[t] = renderer.render()
+    return frames
+
+
+def find_ffmpeg() -> str | None:
+    """An ffmpeg binary: on PATH, else the one shipped by the `imageio-ffmpeg` package."""
+    found = shutil.which("ffmpeg")
+    if found:
+        return found
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        return None
+
+
+def write_frames(frames, out: str | pathlib.Path, fps: float) -> pathlib.Path:
+    """Write frames [T, H, W, 3] as a video at `out`, or, with no ffmpeg, as PNGs in a folder
+    ``<out without suffix>_frames/frame_00000.png ...``. Returns the path written."""
+    import mediapy
+
+    out = pathlib.Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    ffmpeg = find_ffmpeg()
+    if ffmpeg is not None:
+        mediapy.set_ffmpeg(ffmpeg)
+        mediapy.write_video(out, frames, fps=fps)
+        return out
+    folder = out.with_name(out.stem + "_frames")
+    folder.mkdir(exist_ok=True)
+    for t, frame in enumerate(frames):
+        mediapy.write_image(folder / f"frame_{t:05d}.png", frame)
+    print(
+        f"render: no video encoder (no ffmpeg on PATH and no imageio-ffmpeg package; "
+        f"`pip install imageio-ffmpeg` fixes it): wrote {len(frames)} PNG frames to {folder}",
+        file=sys.stderr,
+    )
+    return folder
+
+
+def render_policy(
+    workdir: str | pathlib.Path,
+    task: str,
+    out: str | pathlib.Path,
+    lane: int = 0,
+    steps: int | None = None,
+    width: int = 320,
+    height: int = 240,
+    seed: int = 0,
+) -> pathlib.Path:
+    """Video of lane `lane`'s deterministic policy for `task` (see the module docstring).
+
+    Returns the video path, or the PNG folder when no encoder is present. Raises RenderError for
+    an unknown task or lane, or a workdir without config.json or checkpoint.
+    """
+    choose_gl_backend()
+    workdir = pathlib.Path(workdir)
+    _check_request(workdir, _read_config(workdir), task, lane, steps)
+    exp, policy, _ = restore_policy(workdir, lane)
+    n = exp.env_config.episode_steps if steps is None else steps
+    traj = rollout(exp, policy, task, n, seed)
+    frames = render_rollout(exp, traj, width, height)
+    return write_frames(frames, out, fps=1.0 / exp.env_config.control_dt)
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m hebijax.render", description=__doc__)
-    parser.add_argument("--creature", required=True, help="a name from hebijax.creatures.names()")
-    parser.add_argument("--out", required=True, help="output .png path")
-    parser.add_argument("--terrain", default="flat", help="flat | pedestals")
-    parser.add_argument("--width", type=int, default=480)
-    parser.add_argument("--height", type=int, default=360)
+    parser = argparse.ArgumentParser(
+        prog="python -m hebijax.render",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--creature", help="still mode: a name from hebijax.creatures.names()")
+    parser.add_argument("--workdir", help="video mode: a hebijax.train workdir")
+    parser.add_argument("--task", help="video mode: one of the run's tasks")
+    parser.add_argument("--out", required=True, help="output .png (still) or .mp4 (video)")
+    parser.add_argument("--lane", type=int, default=0, help="video mode: which seed lane")
+    parser.add_argument("--steps", type=int, default=None, help="control steps (one episode)")
+    parser.add_argument("--terrain", default="flat", help="still mode: flat | pedestals")
+    parser.add_argument("--width", type=int, default=None, help="480 (still) / 320 (video)")
+    parser.add_argument("--height", type=int, default=None, help="360 (still) / 240 (video)")
     parser.add_argument("--h-max", type=float, default=0.1, help="pedestal height bound (m)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
+    if (args.creature is None) == (args.workdir is None):
+        parser.error("give either --creature NAME (a still) or --workdir DIR --task T (a video)")
+    if args.workdir is not None and args.task is None:
+        parser.error("--workdir needs --task T (one of the run's tasks)")
     try:
         backend = choose_gl_backend()
     except RuntimeError as err:
         print(f"render: {err}", file=sys.stderr)
         return 2
     try:
-        image = render_creature(
-            args.creature, args.terrain, args.width, args.height, args.h_max, args.seed
-        )
-    except ValueError as err:  # unknown creature or terrain: the message lists the known ones
-        print(f"render: {err}", file=sys.stderr)
+        if args.workdir is not None:
+            return _main_video(args, backend)
+        return _main_still(args, backend)
+    except ValueError as err:  # RenderError, unknown creature/terrain, bad config: one line
+        print(f"render: error: {str(err).splitlines()[0]}", file=sys.stderr)
         return 2
+
+
+def _main_video(args, backend: str) -> int:
+    width, height = args.width or 320, args.height or 240
+    path = render_policy(
+        args.workdir, args.task, args.out, args.lane, args.steps, width, height, args.seed
+    )
+    print(f"wrote {path} ({width}x{height}, MUJOCO_GL={backend})")
+    return 0
+
+
+def _main_still(args, backend: str) -> int:
+    width, height = args.width or 480, args.height or 360
+    image = render_creature(args.creature, args.terrain, width, height, args.h_max, args.seed)
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     plt.imsave(args.out, image)
-    print(f"wrote {args.out} ({args.width}x{args.height}, MUJOCO_GL={backend})")
+    print(f"wrote {args.out} ({width}x{height}, MUJOCO_GL={backend})")
     return 0
 
 
