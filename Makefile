@@ -8,7 +8,9 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 LOCK   := requirements/ci.lock
-export JAX_COMPILATION_CACHE_DIR ?= $(CURDIR)/.cache/jax
+# XLA's persistent compilation cache. It lives outside the checkout so that fresh clones on the
+# same machine (CI clones afresh every run) reuse it; override to keep it in ./.cache instead.
+export JAX_COMPILATION_CACHE_DIR ?= $(HOME)/.cache/hebijax/jax
 export MUJOCO_GL ?= egl
 PYTEST_ARGS ?= -n 2
 WORKDIR ?= runs/quickstart
