@@ -65,3 +65,81 @@ def summary_rows(runs: list[report.Run]) -> list[dict]:
                 }
             )
     return rows
+
+
+def require_runs(runs: list[report.Run], root, creature: str | None) -> list[report.Run]:
+    """`runs` unchanged, or FileNotFoundError saying where nothing was found and how to fix it."""
+    if not runs:
+        raise FileNotFoundError(
+            f"no finished hebijax runs of creature {creature!r} under {str(root)!r} (looked for "
+            "config.json + results.json); train one with `python -m hebijax.train "
+            "--config=experiments/<file>.py --workdir=<runs_dir>/<name>` or set HEBIJAX_RUNS_DIR"
+        )
+    return runs
+
+
+def _fmt(value) -> str:
+    if value is None:
+        return "n.r."
+    return f"{value:.3f}" if isinstance(value, float) else str(value)
+
+
+def summary_markdown(runs: list[report.Run]) -> str:
+    """`summary_rows` as a markdown table (n.r. = threshold not reached by that seed)."""
+    lines = [
+        "| run | creature | task | episodes to threshold per seed | final metric | episodes run |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in summary_rows(runs):
+        per_seed = ", ".join(_fmt(v) for v in r["episodes_per_seed"])
+        lines.append(
+            f"| {r['run']} | {r['creature']} | {r['task']} | {per_seed} | "
+            f"{_fmt(r['final_metric'])} | {r['episodes_run']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def has_checkpoint(run: report.Run) -> bool:
+    ckpt = run.path / "checkpoints"
+    return ckpt.is_dir() and any(p.name.isdigit() for p in ckpt.iterdir())
+
+
+def pick_rollout(runs: list[report.Run], task: str | None = None) -> tuple[report.Run, str]:
+    """(run, task) for a rollout video: the first run with a checkpoint that trains `task`
+    (None: the first task of the first run with a checkpoint); ValueError if there is none."""
+    with_ckpt = [r for r in runs if has_checkpoint(r)]
+    for run in with_ckpt:
+        if task is None or task in run.tasks:
+            return run, task or run.tasks[0]
+    known = sorted({t for r in with_ckpt for t in r.tasks})
+    raise ValueError(
+        f"task={task!r}: no run with a checkpoint trains it; tasks of runs with a checkpoint: "
+        f"{known}"
+    )
+
+
+def video_path(run: report.Run, task: str, lane: int = 0) -> pathlib.Path:
+    """Where a run's rollout video goes: <run>/videos/<task>_lane<lane>.mp4."""
+    return run.path / "videos" / f"{task}_lane{lane}.mp4"
+
+
+def show_media(path: str | pathlib.Path, max_frames: int = 6) -> None:
+    """Display a rollout in a notebook: an .mp4 as an embedded HTML5 video; a PNG-frame folder
+    (`render.write_frames` without an encoder) as up to `max_frames` evenly spaced stills."""
+    import mediapy
+    from IPython.display import Video, display
+
+    path = pathlib.Path(path)
+    if path.is_dir():
+        files = sorted(path.glob("frame_*.png"))
+        if not files:
+            raise FileNotFoundError(f"{path}: holds no frame_*.png")
+        step = max(1, len(files) // max_frames)
+        picked = files[::step][:max_frames]
+        mediapy.show_images(
+            [mediapy.read_image(f) for f in picked], titles=[f.stem for f in picked]
+        )
+        return picked
+    video = Video(str(path), embed=True, html_attributes="controls loop autoplay muted")
+    display(video)
+    return video

@@ -78,7 +78,9 @@ def _camera(m, d, body_id: int, tracking: bool, terrain: str):
         cam.trackbodyid = body_id
     cam.lookat[:] = d.subtree_com[body_id]
     extent = float(np.ptp(d.geom_xpos[m.geom_bodyid > 0], axis=0).max())
-    cam.distance = 2.0 * max(extent, 0.6) + (3.0 if terrain == "pedestals" and not tracking else 0)
+    cam.distance = (1.8 if tracking else 2.2) * max(extent, 0.6) + (
+        3.0 if terrain == "pedestals" and not tracking else 0
+    )
     cam.azimuth, cam.elevation = 135.0, -20.0 if terrain == "flat" else -35.0
     return cam
 
