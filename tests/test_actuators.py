@@ -31,18 +31,22 @@ def test_unknown_model_raises():
 
 def test_stall_torque_at_pwm_and_temperature():
     p = params(["X8-16"])
-    # R(80 °C) = 3.19·(1 + 0.004·60) = 3.9556 Ω; V = min(48, 36) = 36 V
-    # τ = 0.65·1462.222·6.26e-3·36·0.5 / 3.9556 = 107.096/3.9556 = 27.075 N·m (< peak 38)
-    tau, current = act.motor(p, jnp.array([0.5]), jnp.zeros(1), jnp.array([80.0]))
-    assert float(tau[0]) == pytest.approx(27.075, rel=1e-4)
-    assert float(act.stall_torque(p, jnp.array([0.5]), jnp.array([80.0]))[0]) == pytest.approx(
-        27.075, rel=1e-4
+    # R(80 °C) = 3.19·(1 + 0.004·60) = 3.9556 Ω; V = min(48, 36) = 36 V; X8 Kt = 9.32e-3 N·m/A
+    # τ = 0.65·1462.222·9.32e-3·36·0.3 / 3.9556 = 95.668/3.9556 = 24.185 N·m (< peak 38)
+    tau, current = act.motor(p, jnp.array([0.3]), jnp.zeros(1), jnp.array([80.0]))
+    assert float(tau[0]) == pytest.approx(24.185, rel=1e-4)
+    assert float(act.stall_torque(p, jnp.array([0.3]), jnp.array([80.0]))[0]) == pytest.approx(
+        24.185, rel=1e-4
     )
-    # i = 18 V / 3.9556 Ω = 4.5505 A
-    assert float(current[0]) == pytest.approx(4.5505, rel=1e-4)
-    # At full pwm and 20 °C the unclipped 67.1 N·m is clipped to the 38 N·m HEBI peak.
+    # i = 10.8 V / 3.9556 Ω = 2.7303 A
+    assert float(current[0]) == pytest.approx(2.7303, rel=1e-4)
+    # At full pwm and 20 °C the unclipped 100.0 N·m is clipped to the 38 N·m HEBI peak.
     tau_full, _ = act.motor(p, jnp.ones(1), jnp.zeros(1), jnp.array([20.0]))
     assert float(tau_full[0]) == pytest.approx(38.0, rel=1e-5)
+    # X5 keeps Kt = 6.26e-3: X5-9 at pwm 0.2, 20 °C: 0.65·1742.22·6.26e-3·36·0.2/9.99 = 5.1090
+    p5 = params(["X5-9"])
+    tau5, _ = act.motor(p5, jnp.array([0.2]), jnp.zeros(1), jnp.array([20.0]))
+    assert float(tau5[0]) == pytest.approx(5.1090, rel=1e-4)
 
 
 def test_no_load_speed_and_torque_speed_curve():
@@ -54,7 +58,7 @@ def test_no_load_speed_and_torque_speed_curve():
     w0 = 0.2 * 6.7266
     tau0, _ = act.motor(p, jnp.array([0.2]), jnp.array([w0]), jnp.array([20.0]))
     tau_half, _ = act.motor(p, jnp.array([0.2]), jnp.array([w0 / 2]), jnp.array([20.0]))
-    stall = 0.65 * 762.22 * 6.26e-3 * 36 * 0.2 / 3.19  # 7.0003 N·m
+    stall = 0.65 * 762.22 * 9.32e-3 * 36 * 0.2 / 3.19  # 10.422 N·m
     assert abs(float(tau0[0])) < 1e-3
     assert float(tau_half[0]) == pytest.approx(stall / 2, rel=1e-3)
 
@@ -66,7 +70,7 @@ def test_velocity_limit_fades_driving_torque():
     tau, _ = act.motor(p, jnp.ones(1), jnp.array([3.46]), jnp.array([20.0]))
     assert abs(float(tau[0])) < 1e-6
     brake, _ = act.motor(p, -jnp.ones(1), jnp.array([3.4562]), jnp.array([20.0]))
-    assert float(brake[0]) == pytest.approx(-20.0)  # -(111.65 + 3.4562·5.35193·...) clipped
+    assert float(brake[0]) == pytest.approx(-20.0)  # unclipped -(52.1 + back-EMF) → peak -20
 
 
 def test_filter_output_after_constant_command():
@@ -133,10 +137,10 @@ def test_position_and_effort_loops():
     # beyond the upper limit by 0.1: -15·0.1 + DampedSpring -5·15·0.1 = -1.5 - 7.5 = -9.0
     tau = act.position_loop(p, jnp.array([1.0, 1.0]), jnp.array([1.1, 0.0]), q)
     assert float(tau[0]) == pytest.approx(-9.0, rel=1e-5)
-    # effort loop at equilibrium: pwm = τ*/G20, G20 = 0.65·762.22·6.26e-3·36/3.19 = 35.001
+    # effort loop at equilibrium: pwm = τ*/G20, G20 = 0.65·762.22·9.32e-3·36/3.19 = 52.110
     pwm = act.effort_loop(p, jnp.array([7.0, 0.0]), jnp.array([7.0, 1.0]))
     # second joint: 0/G + 0.1·(0 - 1) = -0.1
-    np.testing.assert_allclose(pwm, [7.0 / 35.001, -0.1], rtol=1e-4)
+    np.testing.assert_allclose(pwm, [7.0 / 52.110, -0.1], rtol=1e-4)
 
 
 def test_deflection_sign_convention():
@@ -170,16 +174,18 @@ def _hold(p, setpoint, seconds):
 
 
 def test_locked_joint_heats_and_is_derated():
-    p = params(["X8-16"])
-    # hold 18 N·m (30 N·m/rad · 0.6 rad) against a locked output for 5 minutes
-    setpoint = jnp.array([0.6])
+    # X8-16 with the 2025 gains' ±40 N·m position clamp (HEBI.md §2.2): hold 26 N·m
+    # (30 N·m/rad · 0.8667 rad) against a locked output for 5 minutes. (With the kit's ±20 N·m
+    # clamp the X8-16 is below its continuous rating and never reaches the limit in minutes.)
+    p = params(["X8-16"]).replace(pos_clamp=jnp.array([40.0]))
+    setpoint = jnp.array([26.0 / 30.0])
     effort, t_w = _hold(p, setpoint, 300.0)
     no_derate, t_free = _hold(p.replace(t_max=jnp.array([1000.0])), setpoint, 300.0)
     at = lambda s: int(s / (10 * DT)) - 1  # noqa: E731
-    assert t_w[at(1)] < t_w[at(10)] < t_w[at(60)]
-    assert 17.0 < effort[at(1)] < 18.0  # P-only effort loop: small error as R(T) rises
+    assert t_w[at(1)] < t_w[at(10)] < t_w[at(60)] < t_w[at(120)]
+    assert 25.0 < effort[at(1)] < 26.0  # P-only effort loop: small error as R(T) rises
     assert t_w.max() < 155.0 and t_w[at(300)] > 153.0  # held just below the 155 °C limit
-    assert t_free[at(300)] > 160.0  # without the safety controller it overheats
+    assert t_free[at(300)] > 158.0  # without the safety controller it overheats
     assert effort[at(300)] < no_derate[at(300)] - 0.3  # derated output
     assert np.all(np.isfinite(effort))
 

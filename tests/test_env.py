@@ -208,9 +208,16 @@ def test_reset_resamples_pedestals_target_and_randomisation():
 
     cr = creatures.load("daisy4", "pedestals")
     rand = env.Randomisation(friction=(0.5, 1.5), mass=(0.8, 1.2), actuator=(0.9, 1.1))
-    cfg = env.EnvConfig(h_max=0.04, use_target=True, randomisation=rand)
+    noise = sensors.SensorNoise(joint_pos=0.01)
+    cfg = env.EnvConfig(h_max=0.04, use_target=True, randomisation=rand, noise=noise)
     reset = jax.jit(jax.vmap(functools.partial(env.reset, cr, cfg)))
-    state, obs, proprio = reset(jax.random.split(jax.random.key(3), 3))
+    keys = jax.random.split(jax.random.key(3), 3)
+    state, obs, proprio = reset(keys)
+    # encoder noise: seeded (same keys, same readings), std 0.01 rad about the true angles
+    np.testing.assert_array_equal(reset(keys)[1], obs)
+    joints = env.obs_layout(cr, cfg)["joint_pos"]
+    err = obs[:, joints] - state.data.qpos[:, np.asarray(cr.spec.joint_qpos_adr)]
+    assert 0.005 < float(jnp.std(err)) < 0.02
     ids = np.asarray(cr.spec.pedestal_geom_ids)
     tops = np.asarray(state.model_fields["geom_pos"])[:, ids, 2] + terrain.PEDESTAL_HALF_HEIGHT
     assert tops.min() >= 0.0 and tops.max() <= 0.04 and tops.std() > 0.005

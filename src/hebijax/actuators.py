@@ -30,13 +30,13 @@ Choice of the elastic element and its time step (numbers in benchmarks/NOTES.md)
 and halves MJX speed (design/MEASURED.md), this keeps nv. Its dynamics
 J_r·ω̇_g = τ_m − τ − b_g·ω_g, with J_r = J_rotor·N² (HEBI.md §1.3 [E]), are closed through the
 effort loop, which multiplies the spring stiffness by (1 + kp_e·G): the gear-side natural frequency
-is ω_n = sqrt(k·(1 + kp_e·G)/J_r) = 39 rad/s (X8-16), 44 (X8-9), 42 (X5-9), 67 (X5-4), 87 (X8-3),
+is ω_n = sqrt(k·(1 + kp_e·G)/J_r) = 47 rad/s (X8-16), 52 (X8-9), 42 (X5-9), 67 (X5-4), 98 (X8-3),
 141 rad/s (X5-1). At 2.5 ms, ω_n·dt reaches 0.35 (X5-1); semi-implicit Euler is stable below 2
 but its phase error is ~ω_n·dt/2, so `substep` integrates the gear side with `n_internal`
 (default 5) internal steps of 0.5 ms (ω_n·h ≤ 0.07), with q extrapolated linearly over the
 substep, and hands MuJoCo the mean spring effort of the substep. Back-EMF damping
-b = η·N²·Kt·ke/R (19 N·m·s/rad for X8-16) gives gear-side time constants J_r/b of 37-45 ms, far
-slower than the step.
+b = η·N²·Kt·ke/R (28.5 N·m·s/rad for X8-16) gives gear-side time constants J_r/b of 30-41 ms,
+far slower than the step.
 
 Thermal time step. Winding and housing advance every substep (the winding node, τ ≈ 1.4 s, rises
 up to P·dt/C_w ≈ 0.2 K per 2.5 ms at 55 W, which keeps the derating law smooth; per 25 ms it would
@@ -90,7 +90,9 @@ FAMILY: dict[str, dict[str, Sourced]] = {
     "X8": {
         "kv_rpm_per_v": S(1360.0, _SIM),
         "r_terminal_20c": S(3.19, _SIM),
-        "kt": S(6.26e-3, _SIM + " torque equation Kt (used unchanged for X8)"),
+        # SIM's effort feed-forward Kt for X8, not its torque-equation 6.26 mNm/A: only 9.32
+        # reproduces the DOCS continuous rating (HEBI.md §3 [D]: X8-9 8.6 vs 9 N·m [S]).
+        "kt": S(9.32e-3, _SIM + " X8 effort feed-forward Kt"),
         "eta": S(0.65, _SIM),
         "r_wh": S(2.256, _THERM),
         "r_hb": S(1.0, _THERM),
