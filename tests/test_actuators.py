@@ -27,6 +27,11 @@ def test_table_tags_every_number():
 def test_unknown_model_raises():
     with pytest.raises(ValueError, match="X9-9"):
         act.make_params(["X9-9"], [0.0], [1.0])
+    with pytest.raises(ValueError, match="allowed"):
+        act.parameter_table("T8-9")
+    table = act.parameter_table("X8-16")
+    assert table["spring_k"].value == 170.0 and table["kt"].value == 9.32e-3
+    assert table["t_max"].value == 155.0 and table["gear_ratio"].tag.startswith("[S]")
 
 
 def test_stall_torque_at_pwm_and_temperature():

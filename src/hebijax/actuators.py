@@ -18,7 +18,9 @@ Signal chain per joint, one physics substep of `dt` (MJCF timestep 2.5 ms; the e
 3. Motor (HEBI.md §1.3, the consistent form): i = (V·pwm − ke·N·ω_g)/R(T_w),
    R(T) = R₂₀·(1 + 0.004·(T − 20)), ke = (30/π)/Kv; i is clipped to the current of the HEBI peak
    torque, and torque in the direction of motion fades out above the HEBI velocity limit;
-   τ_m = η·N·Kt·i at the gear output. V = min(V_bus, 36 V) (firmware cap, §1.1).
+   τ_m = η·N·Kt·i at the gear output. V = min(V_bus, 36 V) (firmware cap, §1.1). Kt is 6.26 mNm/A
+   for X5 and 9.32 mNm/A for X8 (HEBI's X8 feed-forward constant; it alone reproduces the sourced
+   X8-9 continuous rating, HEBI.md §3).
 4. Series elastic element (§1.4) between gear output (angle θ_g, speed ω_g) and joint (q, q̇):
    effort τ = k·(θ_g − q) + c·(ω_g − q̇) drives the MuJoCo hinge. HEBI's convention
    effort = −k·deflection holds with deflection δ = q − θ_g (output minus gear side).
@@ -190,6 +192,13 @@ COMMON: dict[str, Sourced] = {
 }
 
 HEBI_MODELS = tuple(MODELS)
+
+
+def parameter_table(model: str) -> dict[str, Sourced]:
+    """Every number used for one HEBI model (model, family and common entries), with its tag."""
+    if model not in MODELS:
+        raise ValueError(f"model {model!r} unknown; allowed {HEBI_MODELS}")
+    return {**COMMON, **FAMILY[model[:2]], **MODELS[model]}
 
 
 @struct.dataclass

@@ -17,6 +17,10 @@ joint encoders (and the measured wheel angles for skates) with the torso at the 
 identity orientation gives p^T_ij in the torso frame; f^H = Ry(θ̂)·Rx(φ̂)·p^T with the estimated
 attitude. Without noise this equals Rz(ψ)ᵀ·(p_ij − p_torso) of the simulator's sites.
 
+Module IMUs: the filtered orientation is the IMU site's orientation; the gyro is the site body's
+angular velocity in the IMU frame; the accelerometer is the mean specific force over the last
+control step, ((v_t − v_{t−Δ})/Δ + g·e_z) in the IMU frame, from the site velocities.
+
 Noise (`SensorNoise`, all zero by default) is Gaussian, drawn from the key the env passes.
 """
 
