@@ -139,7 +139,5 @@ def show_media(path: str | pathlib.Path, max_frames: int = 6) -> None:
         mediapy.show_images(
             [mediapy.read_image(f) for f in picked], titles=[f.stem for f in picked]
         )
-        return picked
-    video = Video(str(path), embed=True, html_attributes="controls loop autoplay muted")
-    display(video)
-    return video
+        return
+    display(Video(str(path), embed=True, html_attributes="controls loop autoplay muted"))

@@ -140,8 +140,9 @@ def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps
         raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>)")
 
 
-def restore_policy(workdir: pathlib.Path, lane: int = 0):
-    """(Experiment, lane's policy params, host counters) from the run's latest checkpoint."""
+def restore_run(workdir: pathlib.Path):
+    """(Experiment, TrainState of every lane [E, ...], host counters) of the latest checkpoint,
+    rebuilt from the run's config.json as `hebijax.train` builds it."""
     import jax
     import ml_collections
 
@@ -156,7 +157,14 @@ def restore_policy(workdir: pathlib.Path, lane: int = 0):
         state, host = ckpt.restore(jax.eval_shape(exp.init_state))
     finally:
         ckpt.close()
-    return exp, jax.tree.map(lambda x: x[lane], state.policy), host
+    return exp, state, host
+
+
+def lane_policy(state, lane: int):
+    """Lane `lane`'s policy parameters (the leading E axis indexed away)."""
+    import jax
+
+    return jax.tree.map(lambda x: x[lane], state.policy)
 
 
 def rollout_fn(exp, task: str, steps: int):
@@ -298,9 +306,9 @@ def render_policy(
     choose_gl_backend()
     workdir = pathlib.Path(workdir)
     _check_request(workdir, _read_config(workdir), task, lane, steps)
-    exp, policy, _ = restore_policy(workdir, lane)
+    exp, state, _ = restore_run(workdir)
     n = exp.env_config.episode_steps if steps is None else steps
-    traj = rollout(exp, policy, task, n, seed)
+    traj = rollout(exp, lane_policy(state, lane), task, n, seed)
     frames = render_rollout(exp, traj, width, height)
     return write_frames(frames, out, fps=1.0 / exp.env_config.control_dt)
 

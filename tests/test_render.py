@@ -1,0 +1,169 @@
+"""hebijax.render: policy videos from a tiny run's checkpoint, the PNG fallback, stills, errors."""
+
+import pathlib
+import shutil
+import signal
+
+import jax
+import numpy as np
+import pytest
+
+from hebijax import render, train
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+TINY = f"--config={ROOT / 'experiments' / 'tiny.py'}"  # daisy4 stand_upright, 2 lanes, 4 x 20 steps
+TASK = "stand_upright"
+
+
+def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
+    """The tiny run under base/hebijax_tiny_runs/tiny, trained once per session (the notebook test
+    reuses it); the SIGINT/SIGTERM handlers train installs are put back afterwards."""
+    workdir = base / "hebijax_tiny_runs" / "tiny"
+    if not (workdir / "results.json").exists():
+        handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            assert train.cli([TINY, f"--workdir={workdir}"]) == 0
+        finally:
+            for s, h in handlers.items():
+                signal.signal(s, h)
+    return workdir
+
+
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory) -> pathlib.Path:
+    return build_tiny_run(tmp_path_factory.getbasetemp())
+
+
+@pytest.fixture(scope="module")
+def restored(tiny_run):
+    return render.restore_run(tiny_run)
+
+
+def _video_frames(path: pathlib.Path) -> tuple[np.ndarray, float]:
+    """Frames [T, H, W, 3] and fps of an mp4 (imageio-ffmpeg; mediapy's reader passes -vsync,
+    which ffmpeg >= 8 rejects), or of a PNG-frame folder (fps 0)."""
+    import mediapy
+
+    if path.is_dir():
+        return np.stack([mediapy.read_image(p) for p in sorted(path.glob("frame_*.png"))]), 0.0
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    w, h = meta["size"]
+    return np.stack([np.frombuffer(b, np.uint8).reshape(h, w, 3) for b in reader]), meta["fps"]
+
+
+def test_restore_gives_the_trained_latest_checkpoint(restored):
+    exp, state, host = restored
+    # tiny: 4 chunks of one episode, a checkpoint after each; the latest is chunk 4.
+    assert host["chunk"] == 4 and host["episodes"] == 4
+    assert exp.task_names == (TASK,) and exp.num_lanes == 2
+    # 4 episodes x 20 = 80 env steps; one update after each env step once 20 steps (one
+    # episode) are stored: after steps 20, 21, ..., 80 -> 61 updates, so the params are trained.
+    np.testing.assert_array_equal(np.asarray(state.learner_step), [61, 61])
+
+
+def test_rollout_is_deterministic_mean_policy_of_the_lane(restored):
+    exp, state, _ = restored
+    fn = render.rollout_fn(exp, TASK, 10)
+    p0, p1 = render.lane_policy(state, 0), render.lane_policy(state, 1)
+    q0, r0, geom_pos, _ = map(np.asarray, fn(p0, jax.random.key(0)))
+    q0_other_key, _, _, _ = map(np.asarray, fn(p0, jax.random.key(1)))
+    q1, _, _, _ = map(np.asarray, fn(p1, jax.random.key(0)))
+    nq = exp.creature.mj_model.nq
+    assert q0.shape == (10, nq) and r0.shape == (10,) and np.all(np.isfinite(r0))
+    assert geom_pos.shape == exp.creature.mj_model.geom_pos.shape
+    # The tiny env has no sensor noise or randomisation, so the reset key changes nothing and a
+    # deterministic (mean) policy gives the same trajectory; a sampled action would not.
+    np.testing.assert_array_equal(q0, q0_other_key)
+    # The lanes are different seeds with different parameters: different trajectories.
+    assert np.abs(q0 - q1).max() > 1e-6
+    # The robot moves away from its initial pose.
+    assert np.abs(q0[-1] - np.asarray(exp.creature.spec.init_qpos)).max() > 1e-4
+
+
+def test_cli_writes_one_frame_per_control_step(tiny_run, tmp_path, capsys):
+    out = tmp_path / "lane1.mp4"
+    argv = ["--workdir", str(tiny_run), "--task", TASK, "--out", str(out), "--lane", "1"]
+    rc = render.main([*argv, "--steps", "10", "--width", "160", "--height", "120"])
+    assert rc == 0, capsys.readouterr().err
+    path = out if out.exists() else tmp_path / "lane1_frames"
+    assert f"wrote {path}" in capsys.readouterr().out
+    frames, fps = _video_frames(path)
+    assert frames.shape == (10, 120, 160, 3)
+    if path == out:
+        assert fps == 40.0  # real time: 1 / 25 ms
+    assert frames[0].std() > 5.0  # an image of a scene, not a blank frame
+    assert not np.array_equal(frames[0], frames[-1])  # the robot moved
+
+
+def test_write_frames_falls_back_to_png_without_encoder(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(render, "find_ffmpeg", lambda: None)
+    frames = np.random.default_rng(0).integers(0, 256, (3, 8, 12, 3), dtype=np.uint8)
+    path = render.write_frames(frames, tmp_path / "clip.mp4", fps=40.0)
+    assert path == tmp_path / "clip_frames" and not (tmp_path / "clip.mp4").exists()
+    back, _ = _video_frames(path)
+    np.testing.assert_array_equal(back, frames)  # PNG is lossless
+    err = capsys.readouterr().err
+    assert "no video encoder" in err and "imageio-ffmpeg" in err and str(path) in err
+
+
+def test_write_frames_mp4_when_an_encoder_exists(tmp_path):
+    if render.find_ffmpeg() is None:
+        pytest.skip("no ffmpeg binary (PATH or imageio-ffmpeg)")
+    frames = np.zeros((5, 16, 16, 3), np.uint8)
+    frames[:, 4:12, 4:12] = 200
+    path = render.write_frames(frames, tmp_path / "sub" / "clip.mp4", fps=40.0)
+    back, fps = _video_frames(path)
+    assert path.suffix == ".mp4" and back.shape == (5, 16, 16, 3) and fps == 40.0
+    assert abs(float(back[:, 8, 8].mean()) - 200.0) < 10.0  # lossy, but close
+
+
+def _one_line_error(capsys) -> str:
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.startswith("render: error: ")
+    return err
+
+
+def test_cli_errors_are_one_line(tiny_run, tmp_path, capsys):
+    base = ["--workdir", str(tiny_run), "--out", str(tmp_path / "x.mp4")]
+    assert render.main([*base, "--task", "walk_forward"]) == 2
+    err = _one_line_error(capsys)
+    assert "'walk_forward'" in err and "('stand_upright',)" in err
+    assert render.main([*base, "--task", TASK, "--lane", "2"]) == 2
+    assert "lanes 0..1" in _one_line_error(capsys)
+    assert render.main([*base, "--task", TASK, "--steps", "0"]) == 2
+    assert "--steps=0" in _one_line_error(capsys)
+    no_ckpt = tmp_path / "no_ckpt"
+    no_ckpt.mkdir()
+    shutil.copy(tiny_run / "config.json", no_ckpt / "config.json")
+    assert render.main(["--workdir", str(no_ckpt), "--task", TASK, "--out", "x.mp4"]) == 2
+    assert "holds no checkpoint" in _one_line_error(capsys)
+    (no_ckpt / "checkpoints").mkdir()
+    with pytest.raises(render.RenderError, match="holds no checkpoint"):
+        render.render_policy(no_ckpt, TASK, tmp_path / "x.mp4")
+    assert render.main(["--workdir", str(tmp_path), "--task", TASK, "--out", "x.mp4"]) == 2
+    assert "no config.json" in _one_line_error(capsys)
+    assert not (tmp_path / "x.mp4").exists()
+
+
+def test_cli_needs_exactly_one_mode(tmp_path):
+    with pytest.raises(SystemExit):
+        render.main(["--out", str(tmp_path / "x.png")])
+    with pytest.raises(SystemExit):
+        render.main(["--creature", "daisy4", "--workdir", str(tmp_path), "--out", "x.png"])
+    with pytest.raises(SystemExit):
+        render.main(["--workdir", str(tmp_path), "--out", "x.mp4"])  # no --task
+
+
+def test_still_mode_still_works(tmp_path, capsys):
+    import mediapy
+
+    out = tmp_path / "daisy4.png"
+    assert render.main(["--creature", "daisy4", "--out", str(out), "--width", "64"]) == 0
+    image = mediapy.read_image(out)
+    assert image.shape[:2] == (360, 64) and image[..., :3].std() > 5.0
+    assert render.main(["--creature", "nope", "--out", str(out)]) == 2
+    err = _one_line_error(capsys)
+    assert "'nope'" in err and "daisy4" in err
