@@ -61,6 +61,7 @@ def daisy4():
 
 ROLL, PITCH, YAW = 0.25, -0.18, 2.3
 OMEGA_LOCAL = np.array([0.4, -0.7, 1.1])  # free-joint angular velocity (torso frame), rad/s
+V_ROOT = np.array([0.5, -0.2, 0.1])  # free-joint linear velocity (world frame), m/s
 
 
 @pytest.fixture(scope="module")
@@ -76,6 +77,8 @@ def tilted(daisy4):
     qpos[adr] = qpos[adr] + rng.uniform(-0.3, 0.3, adr.size)
     qvel = np.zeros(m.nv)
     qvel[3:6] = OMEGA_LOCAL
+    qvel[:3] = V_ROOT
+    qvel[6:] = rng.uniform(-0.5, 0.5, m.nv - 6)
     cpu = mujoco.MjData(m)
     cpu.qpos[:], cpu.qvel[:] = qpos, qvel
     mujoco.mj_forward(m, cpu)
@@ -89,10 +92,11 @@ def tilted(daisy4):
         imu = sensors.read_imu(lay, model, data, jnp.zeros((spec.act_dim, 3)), 0.025)
         still = sensors.read_imu(lay, model, data, imu.velocity, 0.025)
         est = sensors.estimate(lay, model, data, imu, qpos[adr], qpos[lay.wheel_qpos_adr])
-        return est, still, sensors.true_feet_in_yaw_frame(lay, data)
+        return est, imu, still, sensors.true_feet_in_yaw_frame(lay, data)
 
-    est, still, true_feet = run(jnp.asarray(qpos, jnp.float32), jnp.asarray(qvel, jnp.float32))
-    return {"cpu": cpu, "est": est, "still": still, "true_feet": true_feet, "lay": lay}
+    q, v = jnp.asarray(qpos, jnp.float32), jnp.asarray(qvel, jnp.float32)
+    est, imu, still, true_feet = run(q, v)
+    return {"cpu": cpu, "est": est, "imu": imu, "still": still, "true_feet": true_feet, "lay": lay}
 
 
 def test_roll_pitch_estimate_matches_true_angles(tilted):
@@ -106,6 +110,18 @@ def test_roll_pitch_estimate_matches_true_angles(tilted):
 def test_torso_gyro_equals_body_rate(tilted):
     # the free joint's angular velocity is expressed in the torso frame
     np.testing.assert_allclose(tilted["est"].gyro, OMEGA_LOCAL, atol=1e-5)
+
+
+def test_imu_velocity_and_gyro_match_mujoco(daisy4, tilted):
+    """Every module (joints moving too) against CPU MuJoCo's `mj_objectVelocity`."""
+    cpu, imu = tilted["cpu"], tilted["imu"]
+    m = daisy4.mj_model
+    for a, site in enumerate(daisy4.spec.imu_site_ids):
+        world, local = np.zeros(6), np.zeros(6)
+        mujoco.mj_objectVelocity(m, cpu, mujoco.mjtObj.mjOBJ_SITE, site, world, 0)
+        mujoco.mj_objectVelocity(m, cpu, mujoco.mjtObj.mjOBJ_SITE, site, local, 1)
+        np.testing.assert_allclose(imu.velocity[a], world[3:], atol=1e-5)
+        np.testing.assert_allclose(imu.gyro[a], local[:3], atol=1e-5)
 
 
 def test_feet_points_match_mujoco_sites_in_yaw_frame(daisy4, tilted):
