@@ -1,0 +1,202 @@
+"""Benchmark: physics throughput per creature and batch, MJX (JAX, Warp if installed) vs CPU MuJoCo.
+
+Shape letters: B batch of robots, T control steps per timed call, A actions.
+
+For each creature and batch B, on whatever device JAX has:
+- env: `jit(scan(vmap(hebijax.env.step)))` over T control steps with uniform random actions in
+  [δmin, δmax] (the whole env: HEBI actuator model at every substep, sensors, estimates). Reports
+  env steps/s (B·T / run time) and physics steps/s (env steps/s × n_substeps).
+- mjx.step: `jit(scan(vmap(mjx.step)))` over T·n_substeps raw physics steps of the same model
+  (ctrl 0, no actuator model), physics steps/s.
+- warp: the same raw loop on `mjx.put_model(..., impl="warp")` when `warp` imports, else the row
+  says "warp not installed".
+- MuJoCo C: `mujoco.mj_step` on one CPU thread for the same model (single-robot baseline).
+Compile time (trace+lower, XLA compile) is reported apart from run time (median of --reps calls,
+each blocked with block_until_ready).
+
+Usage:
+    python benchmarks/physics.py --creatures daisy4,florence --batch 1,8,64,512,4096 --steps 100
+    python benchmarks/physics.py --creatures daisy4 --batch 1,4 --steps 10 --reps 1   # CPU smoke
+Appends a dated section to benchmarks/RESULTS.md (card, versions, date, command) unless
+--no-write.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import functools
+import io
+import time
+
+import common
+
+
+def parse(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--creatures", default="daisy4,florence", help="comma-separated creatures")
+    p.add_argument("--batch", type=common.ints, default="1,8,64,512,4096", help="batch sizes B")
+    p.add_argument("--steps", type=int, default=100, help="control steps T per timed call")
+    p.add_argument("--reps", type=int, default=3, help="timed calls (median)")
+    p.add_argument("--mjc-steps", type=int, default=20000, help="physics steps of the C baseline")
+    p.add_argument("--skip-raw", action="store_true", help="skip the raw mjx.step rows")
+    p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    return p.parse_args(argv)
+
+
+def env_rollout(creature, config, steps: int):
+    """jit fn(states [B], key) -> states: T env steps of every robot with random actions."""
+    import jax
+    import jax.numpy as jnp
+
+    from hebijax import env as henv
+
+    low = jnp.asarray(creature.spec.action_low, jnp.float32)  # [A]
+    high = jnp.asarray(creature.spec.action_high, jnp.float32)  # [A]
+    step = jax.vmap(functools.partial(henv.step, creature, config))
+
+    def run(states, key):
+        def body(s, k):
+            b = jax.tree.leaves(s)[0].shape[0]
+            action = jax.random.uniform(k, (b, low.shape[0]), minval=low, maxval=high)  # [B, A]
+            s, _, _, _ = step(s, action)
+            return s, None
+
+        states, _ = jax.lax.scan(body, states, jax.random.split(key, steps))
+        return states
+
+    return jax.jit(run, donate_argnums=0)
+
+
+def raw_rollout(model, steps: int):
+    """jit fn(data [B]) -> data: `steps` raw mjx.step calls of every robot."""
+    import jax
+    from mujoco import mjx
+
+    step = jax.vmap(lambda d: mjx.step(model, d))
+    return jax.jit(lambda d: jax.lax.fori_loop(0, steps, lambda _, x: step(x), d), donate_argnums=0)
+
+
+def timed(fn, args_fn, reps: int) -> tuple[float, float, float]:
+    """(trace+lower s, compile s, median run s) of fn at fresh args from args_fn()."""
+    import jax
+
+    compiled, lower_s, compile_s = common.aot_compile(fn, *args_fn())
+    times = []
+    for _ in range(reps):
+        args = args_fn()
+        jax.block_until_ready(args)
+        start = time.perf_counter()
+        jax.block_until_ready(compiled(*args))
+        times.append(time.perf_counter() - start)
+    return lower_s, compile_s, sorted(times)[len(times) // 2]
+
+
+def bench_env(creature, b: int, args) -> list:
+    import jax
+
+    from hebijax import env as henv
+
+    config = henv.EnvConfig()
+    keys = jax.random.split(jax.random.key(0), b)
+    reset = jax.jit(jax.vmap(lambda k: henv.reset(creature, config, k)[0]))
+    states = jax.block_until_ready(reset(keys))
+    fn = env_rollout(creature, config, args.steps)
+    copy = lambda: (jax.tree.map(lambda x: x.copy(), states), jax.random.key(1))  # noqa: E731
+    lower_s, compile_s, run_s = timed(fn, copy, args.reps)
+    env_rate = b * args.steps / run_s
+    return [
+        creature.spec.name,
+        "env (hebijax.env.step)",
+        b,
+        env_rate,
+        env_rate * config.n_substeps,
+        lower_s,
+        compile_s,
+        run_s,
+    ]
+
+
+def bench_raw(creature, b: int, args, impl: str) -> list:
+    import jax
+    import jax.numpy as jnp
+    from mujoco import mjx
+
+    from hebijax import env as henv
+
+    n_sub = henv.EnvConfig().n_substeps
+    name, label = creature.spec.name, f"raw mjx.step ({impl})"
+    try:
+        if impl == "warp":
+            import warp  # noqa: F401
+        model = creature.mjx_model if impl == "jax" else mjx.put_model(creature.mj_model, impl=impl)
+        data = mjx.make_data(creature.mj_model, impl=impl).replace(
+            qpos=jnp.asarray(creature.spec.init_qpos, jnp.float32)
+        )
+    except ImportError:
+        return [name, label, b, "warp not installed", "", "", "", ""]
+    except Exception as err:  # noqa: BLE001 - report, do not abort the other rows
+        return [name, label, b, f"failed: {type(err).__name__}: {str(err)[:80]}", "", "", "", ""]
+    batch = lambda: (jax.tree.map(lambda x: jnp.broadcast_to(x, (b, *x.shape)).copy(), data),)  # noqa: E731
+    lower_s, compile_s, run_s = timed(raw_rollout(model, args.steps * n_sub), batch, args.reps)
+    rate = b * args.steps * n_sub / run_s
+    return [name, label, b, "", rate, lower_s, compile_s, run_s]
+
+
+def bench_mujoco_c(creature, steps: int) -> list:
+    import mujoco
+    import numpy as np
+
+    m = creature.mj_model
+    d = mujoco.MjData(m)
+    d.qpos[:] = np.asarray(creature.spec.init_qpos)
+    mujoco.mj_step(m, d, 100)
+    start = time.perf_counter()
+    mujoco.mj_step(m, d, steps)
+    run_s = time.perf_counter() - start
+    label = "MuJoCo C mj_step, 1 thread"
+    return [creature.spec.name, label, 1, "", steps / run_s, "", "", run_s]
+
+
+HEADERS = [
+    "creature",
+    "what",
+    "B",
+    "env steps/s",
+    "physics steps/s",
+    "trace+lower s",
+    "XLA compile s",
+    "run s (median)",
+]
+
+
+def main(argv=None) -> None:
+    args = parse(argv)
+    with contextlib.redirect_stdout(io.StringIO()):  # mjx prints a "Failed to import warp" notice
+        from hebijax import creatures
+    rows = []
+    for name in [c.strip() for c in args.creatures.split(",") if c.strip()]:
+        creature = creatures.load(name)
+        rows.append(bench_mujoco_c(creature, args.mjc_steps))
+        print(common.markdown_table(HEADERS, rows[-1:]).splitlines()[-1], flush=True)
+        for b in args.batch:
+            runs = [bench_env(creature, b, args)]
+            if not args.skip_raw:
+                runs += [bench_raw(creature, b, args, "jax"), bench_raw(creature, b, args, "warp")]
+            for row in runs:
+                rows.append(row)
+                print(common.markdown_table(HEADERS, [row]).splitlines()[-1], flush=True)
+    body = (
+        f"T = {args.steps} control steps per timed call (x n_substeps = 10 physics steps each), "
+        f"median of {args.reps} calls after an AOT compile; random actions uniform in "
+        "[δmin, δmax]; raw mjx.step rows: ctrl 0, no actuator model. Physics steps/s of the env "
+        "rows = env steps/s x 10.\n\n" + common.markdown_table(HEADERS, rows)
+    )
+    if args.no_write:
+        print(body)
+    else:
+        common.append_results("Physics throughput per creature and batch", body)
+
+
+if __name__ == "__main__":
+    main()
