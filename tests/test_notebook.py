@@ -78,6 +78,8 @@ def test_notebook_runs_on_a_tiny_run(tiny_run):
         MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
         JAX_PLATFORMS="cpu",
         JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS="0.5",
+        # conftest's precision: same compile options, so the kernel reuses test_render's cache.
+        JAX_DEFAULT_MATMUL_PRECISION="highest",
     )
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts="]
     cmd += ["--nbmake", "--nbmake-timeout=300", str(NOTEBOOK)]

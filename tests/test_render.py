@@ -13,6 +13,8 @@ from hebijax import render, train
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TINY = f"--config={ROOT / 'experiments' / 'tiny.py'}"  # daisy4 stand_upright, 2 lanes, 4 x 20 steps
 TASK = "stand_upright"
+# One tiny episode: the notebook renders the same length, so the compiled rollout is shared.
+STEPS = 20
 
 
 def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
@@ -66,13 +68,13 @@ def test_restore_gives_the_trained_latest_checkpoint(restored):
 
 def test_rollout_is_deterministic_mean_policy_of_the_lane(restored):
     exp, state, _ = restored
-    fn = render.rollout_fn(exp, TASK, 10)
+    fn = render.rollout_fn(exp, TASK, STEPS)
     p0, p1 = render.lane_policy(state, 0), render.lane_policy(state, 1)
     q0, r0, geom_pos, _ = map(np.asarray, fn(p0, jax.random.key(0)))
     q0_other_key, _, _, _ = map(np.asarray, fn(p0, jax.random.key(1)))
     q1, _, _, _ = map(np.asarray, fn(p1, jax.random.key(0)))
     nq = exp.creature.mj_model.nq
-    assert q0.shape == (10, nq) and r0.shape == (10,) and np.all(np.isfinite(r0))
+    assert q0.shape == (STEPS, nq) and r0.shape == (STEPS,) and np.all(np.isfinite(r0))
     assert geom_pos.shape == exp.creature.mj_model.geom_pos.shape
     # The tiny env has no sensor noise or randomisation, so the reset key changes nothing and a
     # deterministic (mean) policy gives the same trajectory; a sampled action would not.
@@ -86,12 +88,12 @@ def test_rollout_is_deterministic_mean_policy_of_the_lane(restored):
 def test_cli_writes_one_frame_per_control_step(tiny_run, tmp_path, capsys):
     out = tmp_path / "lane1.mp4"
     argv = ["--workdir", str(tiny_run), "--task", TASK, "--out", str(out), "--lane", "1"]
-    rc = render.main([*argv, "--steps", "10", "--width", "160", "--height", "120"])
+    rc = render.main([*argv, "--steps", str(STEPS), "--width", "160", "--height", "120"])
     assert rc == 0, capsys.readouterr().err
     path = out if out.exists() else tmp_path / "lane1_frames"
     assert f"wrote {path}" in capsys.readouterr().out
     frames, fps = _video_frames(path)
-    assert frames.shape == (10, 120, 160, 3)
+    assert frames.shape == (STEPS, 120, 160, 3)
     if path == out:
         assert fps == 40.0  # real time: 1 / 25 ms
     assert frames[0].std() > 5.0  # an image of a scene, not a blank frame
@@ -135,6 +137,8 @@ def test_cli_errors_are_one_line(tiny_run, tmp_path, capsys):
     assert "lanes 0..1" in _one_line_error(capsys)
     assert render.main([*base, "--task", TASK, "--steps", "0"]) == 2
     assert "--steps=0" in _one_line_error(capsys)
+    assert render.main([*base, "--task", TASK, "--width", "161"]) == 2
+    assert "--width=161" in _one_line_error(capsys)
     no_ckpt = tmp_path / "no_ckpt"
     no_ckpt.mkdir()
     shutil.copy(tiny_run / "config.json", no_ckpt / "config.json")
@@ -143,6 +147,8 @@ def test_cli_errors_are_one_line(tiny_run, tmp_path, capsys):
     (no_ckpt / "checkpoints").mkdir()
     with pytest.raises(render.RenderError, match="holds no checkpoint"):
         render.render_policy(no_ckpt, TASK, tmp_path / "x.mp4")
+    with pytest.raises(render.RenderError, match="holds no checkpoint"):
+        render.restore_run(no_ckpt)
     assert render.main(["--workdir", str(tmp_path), "--task", TASK, "--out", "x.mp4"]) == 2
     assert "no config.json" in _one_line_error(capsys)
     assert not (tmp_path / "x.mp4").exists()

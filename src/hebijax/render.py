@@ -124,8 +124,11 @@ def _read_config(workdir: pathlib.Path) -> dict:
     return json.loads(path.read_text())
 
 
-def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps) -> None:
+def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps, size) -> None:
     """One-line errors for what can be checked before anything is built or compiled."""
+    for name, value in zip(("width", "height"), size, strict=True):
+        if not (isinstance(value, int) and value >= 16 and value % 2 == 0):
+            raise RenderError(f"--{name}={value!r}: must be an even integer >= 16 (H.264)")
     tasks = tuple(t.strip() for t in cfg["tasks"].split(",") if t.strip())
     if task not in tasks:
         raise RenderError(
@@ -135,6 +138,10 @@ def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps
         raise RenderError(f"--lane={lane}: the run has lanes 0..{cfg['num_seeds'] - 1}")
     if steps is not None and (not isinstance(steps, int) or steps < 1):
         raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
+    _check_checkpoint(workdir)
+
+
+def _check_checkpoint(workdir: pathlib.Path) -> None:
     ckpt = workdir / "checkpoints"
     if not ckpt.is_dir() or not any(p.name.isdigit() for p in ckpt.iterdir()):
         raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>)")
@@ -151,6 +158,7 @@ def restore_run(workdir: pathlib.Path):
     from hebijax.experiment import build
 
     cfg = ml_collections.ConfigDict(_read_config(workdir))
+    _check_checkpoint(workdir)
     exp = build(cfg, configs.validate(cfg))
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     try:
@@ -305,7 +313,7 @@ def render_policy(
     """
     choose_gl_backend()
     workdir = pathlib.Path(workdir)
-    _check_request(workdir, _read_config(workdir), task, lane, steps)
+    _check_request(workdir, _read_config(workdir), task, lane, steps, (width, height))
     exp, state, _ = restore_run(workdir)
     n = exp.env_config.episode_steps if steps is None else steps
     traj = rollout(exp, lane_policy(state, lane), task, n, seed)
