@@ -1,5 +1,6 @@
 """hebijax.render: policy videos from a tiny run's checkpoint, the PNG fallback, stills, errors."""
 
+import json
 import pathlib
 import shutil
 import signal
@@ -151,6 +152,13 @@ def test_cli_errors_are_one_line(tiny_run, tmp_path, capsys):
         render.restore_run(no_ckpt)
     assert render.main(["--workdir", str(tmp_path), "--task", TASK, "--out", "x.mp4"]) == 2
     assert "no config.json" in _one_line_error(capsys)
+    other = tmp_path / "other_version"
+    shutil.copytree(tiny_run / "checkpoints", other / "checkpoints")
+    cfg = json.loads((tiny_run / "config.json").read_text())
+    cfg["agent"]["policy_torso"] = [8, 8]  # the stored policy kernels are [.., 16]
+    (other / "config.json").write_text(json.dumps(cfg))
+    assert render.main(["--workdir", str(other), "--task", TASK, "--out", "x.mp4"]) == 2
+    assert "checkpoint does not fit" in _one_line_error(capsys)
     assert not (tmp_path / "x.mp4").exists()
 
 

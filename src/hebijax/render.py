@@ -163,6 +163,12 @@ def restore_run(workdir: pathlib.Path):
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     try:
         state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+    except ValueError as err:  # e.g. a creature model or config of another hebijax version
+        raise RenderError(
+            f"--workdir={workdir}: its checkpoint does not fit the state this hebijax builds "
+            f"from config.json ({str(err).splitlines()[0][:200]}); was it written by another "
+            "version of the code?"
+        ) from None
     finally:
         ckpt.close()
     return exp, state, host
