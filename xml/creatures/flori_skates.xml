@@ -1,7 +1,7 @@
 <mujoco model="flori_skates">
   <compiler angle="radian"/>
 
-  <option timestep="0.0025" iterations="4" ls_iterations="8">
+  <option timestep="0.0025" impratio="10" cone="elliptic" iterations="4" ls_iterations="8">
     <flag eulerdamp="disable"/>
   </option>
 

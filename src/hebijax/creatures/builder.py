@@ -32,6 +32,15 @@ from hebijax.creatures.parts import rod_inertia
 TIMESTEP = 0.0025  # s; 10 physics steps per 25 ms control step (docs/CONTRACTS.md)
 SOLVER_ITERATIONS = 4  # ECOSYSTEM.md §7.3
 LS_ITERATIONS = 8
+# Friction cone and frictional-to-normal impedance ratio. With pyramidal cones and impratio 1,
+# MuJoCo's soft friction let feet creep under a static load: Daisy4 holding its default pose with
+# the kit-era HEBI gains (shoulder 30 N·m/rad) slid its feet 15 cm and sank onto its belly within
+# 20 s, in MJX and CPU MuJoCo alike. Pyramidal cones with impratio 10-100 remove the creep but blow
+# up the plate-footed bipeds under a push (MuJoCo's docs warn against high impratio with pyramidal
+# cones); elliptic cones with impratio 10 do both: Daisy4 holds 0.079-0.081 m for 20 s and the
+# push tests stay stable. See xml/README.md.
+CONE = mujoco.mjtCone.mjCONE_ELLIPTIC
+IMPRATIO = 10.0
 FRICTION = (1.0, 0.005, 0.0001)  # sliding, torsional, rolling [E]
 
 ROBOT_CONTACT = {"contype": 0, "conaffinity": 3}  # floor (bit 1) and pedestals (bit 2)
@@ -275,6 +284,8 @@ def _base_spec(name: str) -> mujoco.MjSpec:
     spec.option.timestep = TIMESTEP
     spec.option.iterations = SOLVER_ITERATIONS
     spec.option.ls_iterations = LS_ITERATIONS
+    spec.option.impratio = IMPRATIO
+    spec.option.cone = CONE
     spec.option.disableflags = int(mujoco.mjtDisableBit.mjDSBL_EULERDAMP)
     spec.visual.global_.offwidth = 960
     spec.visual.global_.offheight = 720
