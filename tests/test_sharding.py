@@ -54,6 +54,18 @@ SCRIPT = textwrap.dedent(
         out["plain"].append(m)
         sh, m = sharded(sh, jax.random.key(100 + i))
         out["sharded"].append(m)
+    import tempfile
+    from hebijax.checkpoint import Checkpointer
+    with tempfile.TemporaryDirectory() as tmp:
+        ckpt = Checkpointer(tmp, 1)
+        ckpt.save(2, sh, {"chunk": 2})
+        target = jax.eval_shape(lambda: sharding.init_sharded(cfg, env, keys, mesh))
+        restored = sharding.shard_state(ckpt.restore(target)[0], mesh)
+        ckpt.close()
+    restore_equal = all(jax.tree.leaves(jax.tree.map(
+        lambda a, b: bool(np.array_equal(a, b)), jax.device_get(sh), jax.device_get(restored)
+    )))
+    restore_specs = sorted({str(x.sharding.spec) for x in jax.tree.leaves(restored)})
     leaf = jax.tree.leaves(sh)[0]
     per_device = sorted(s.data.shape[0] for s in leaf.addressable_shards)
     try:
@@ -77,6 +89,11 @@ SCRIPT = textwrap.dedent(
         "diff": diff, "collectives": collectives, "error": error,
         "updates": np.asarray(out["sharded"][1]["learner"]["updates"]).tolist(),
         "spec": str(leaf.sharding.spec),
+        "restore_equal": restore_equal, "restore_specs": restore_specs,
+        "default_mesh": [
+            None if m is None else m.shape["lanes"]
+            for m in map(sharding.default_mesh, (8, 6, 3))
+        ],
     }))
     """
 )
@@ -100,11 +117,7 @@ def four_devices():
 
 def test_state_and_records_bitwise_equal_sharded_vs_unsharded(four_devices):
     r = four_devices
-    assert (
-        r["devices"] == 4
-        and r["per_device"] == [2, 2, 2, 2]
-        and r["spec"] == "P('lanes',)"
-    )
+    assert r["devices"] == 4 and r["per_device"] == [2, 2, 2, 2] and r["spec"] == "P('lanes',)"
     assert r["init_equal"]
     # the state (~100 leaves) and per-step records of 2 chunks are compared; only diagnostic
     # learner means may differ, by at most a few ulp
@@ -116,8 +129,19 @@ def test_state_and_records_bitwise_equal_sharded_vs_unsharded(four_devices):
     assert r["updates"] == [r["updates"][0]] * 8 and r["updates"][0] in (12, 13)
 
 
+def test_checkpoint_restore_then_shard_state(four_devices):
+    """The train.py resume path: save a sharded state, restore, re-place its lanes: same bits."""
+    assert four_devices["restore_equal"]
+    assert four_devices["restore_specs"] == ["P('lanes',)"]
+
+
 def test_sharded_chunk_has_no_communication(four_devices):
     assert four_devices["collectives"] == []
+
+
+def test_default_mesh_uses_the_devices_that_divide_the_lanes(four_devices):
+    # 4 devices: E=8 -> all 4; E=6 -> gcd 2; E=3 -> gcd 1, plain vmap (no mesh)
+    assert four_devices["default_mesh"] == [4, 2, None]
 
 
 def test_lane_count_not_divisible_by_devices(four_devices):
@@ -198,3 +222,34 @@ def test_distributed_bad_env(env, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("(", r"\(")):
         sharding.maybe_initialize_distributed(env, rec)
     assert rec.calls == []
+
+
+def test_init_sharded_is_traceable_for_restore_targets():
+    """eval_shape of the sharded init (what train.py restores into) needs no device work."""
+    from hebijax.sacx import agent
+    from hebijax.sacx.toy_env import make_pendulum
+
+    env = make_pendulum(episode_steps=20, sequence_steps=10)
+    cfg = agent.AgentConfig(
+        policy_torso=(4,),
+        policy_head=(4,),
+        critic_torso=(4,),
+        critic_head=(4,),
+        segment_length=5,
+        replay_capacity=100,
+    )
+    mesh = sharding.make_mesh()
+    keys = lambda: jax.random.split(jax.random.key(0), 3)  # noqa: E731
+    got = jax.eval_shape(lambda: sharding.init_sharded(cfg, env, keys(), mesh))
+    want = jax.eval_shape(lambda: agent.init(cfg, env, keys()))
+    assert jax.tree.structure(got) == jax.tree.structure(want)
+    for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
+        assert (a.shape, a.dtype) == (b.shape, b.dtype)
+    assert got.env_steps.shape == (3,)
+    host = sharding.to_host({"x": jax.numpy.arange(3)})
+    assert isinstance(host["x"], np.ndarray) and host["x"].tolist() == [0, 1, 2]
+
+
+def test_default_mesh_single_device_is_plain_vmap(capsys):
+    assert sharding.default_mesh(3) is None
+    assert capsys.readouterr().err == ""

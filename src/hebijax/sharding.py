@@ -25,7 +25,9 @@ on its device, and `to_host` gathers chunk outputs for host-side logging.
 
 from __future__ import annotations
 
+import math
 import os
+import sys
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -61,6 +63,27 @@ def make_mesh(num_devices: int | None = None) -> Mesh:
             f"all {len(devices)} devices (None)"
         )
     return Mesh(np.asarray(devices[:num_devices]), (LANE_AXIS,))
+
+
+def default_mesh(num_lanes: int) -> Mesh | None:
+    """The mesh `python -m hebijax.train` uses for E lanes: None on one device (plain vmap).
+
+    One process: the largest device count that divides E (gcd), so any E runs; None if that is 1.
+    Several processes: every device (E must be a multiple of their number).
+    """
+    total = jax.device_count()
+    if jax.process_count() > 1:
+        mesh = make_mesh()
+        check_lanes(num_lanes, mesh)
+        return mesh
+    d = math.gcd(num_lanes, total)
+    if d < total:
+        print(
+            f"hebijax.sharding: {num_lanes} lanes on {d} of {total} devices "
+            f"(use a multiple of {total} lanes to use them all)",
+            file=sys.stderr,
+        )
+    return make_mesh(d) if d > 1 else None
 
 
 def lane_sharding(mesh: Mesh) -> NamedSharding:
@@ -124,13 +147,16 @@ def init_sharded(
 ) -> agent.TrainState:
     """`agent.init` with each device initialising only its own lanes: keys [E] typed keys.
 
-    Lane i gets keys[i], exactly as in `agent.init(config, env, keys)`.
+    Lane i gets keys[i], exactly as in `agent.init(config, env, keys)`. Traceable: under
+    `jax.eval_shape` it gives the abstract state (a restore target) without running anything.
     """
     if keys.ndim != 1:
         raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
     check_lanes(keys.shape[0], mesh)
     spec = PartitionSpec(LANE_AXIS)
-    data = _place(jax.device_get(jax.random.key_data(keys)), lane_sharding(mesh))  # [E, 2]
+    data = jax.random.key_data(keys)  # [E, 2]
+    if jax.process_count() > 1 and not isinstance(data, jax.core.Tracer):
+        data = _place(jax.device_get(data), lane_sharding(mesh))  # a global array of all hosts
 
     def local(raw):
         return agent.init(config, env, jax.random.wrap_key_data(raw))
