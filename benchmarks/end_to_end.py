@@ -10,8 +10,9 @@ chunk fills the replay up to `min_replay_steps` (one episode) so that learning i
 chunks are timed (block_until_ready). Robot time of a chunk is E · N · 25 ms.
 
 Memory: bytes of the TrainState per lane (replay included; the replay holds --replay-episodes
-episodes per lane, since the paper's budgets would not fit 105 lanes), and the device's
-peak_bytes_in_use / E where `memory_stats()` exists (GPU).
+episodes per lane, since the paper's budgets would not fit 105 lanes), and the growth of the
+device's bytes_in_use from before init to after the timed chunks (state and the last chunk's
+outputs live), per lane, where `memory_stats()` exists (GPU; "n/a" on CPU).
 
 Full-table estimate: wall time to run every Table 1 cell (hebijax.paper.TABLE1) at 3 seeds with
 3x the paper's episodes ("<20" counts as 20), from the measured per-lane rate at the largest E
@@ -62,6 +63,7 @@ def bench(creature: str, lanes: int, args) -> dict:
 
     exp = experiment(creature, lanes, args)
     steps = exp.chunk_steps
+    before = common.device_memory()
     state = jax.block_until_ready(exp.init_state())
     state_bytes = common.tree_bytes(state)
     chunk, lower_s, compile_s = common.aot_compile(exp.train_chunk, state, exp.chunk_key(0))
@@ -77,7 +79,10 @@ def bench(creature: str, lanes: int, args) -> dict:
     run_s = sorted(times)[len(times) // 2]
     per_lane = steps * CONTROL_DT_S / run_s
     mem = common.device_memory()
-    peak = mem.get("peak_bytes_in_use") if mem else None
+    if mem and before and "bytes_in_use" in mem:
+        used = (mem["bytes_in_use"] - before.get("bytes_in_use", 0)) / lanes / 2**20
+    else:
+        used = "n/a"
     return {
         "creature": creature,
         "E": lanes,
@@ -89,7 +94,7 @@ def bench(creature: str, lanes: int, args) -> dict:
         "compile_s": compile_s,
         "chunk_s": run_s,
         "state_mb_per_lane": state_bytes / lanes / 2**20,
-        "peak_mb_per_lane": "n/a" if peak is None else peak / lanes / 2**20,
+        "device_mb_per_lane": used,
     }
 
 
@@ -104,7 +109,7 @@ HEADERS = [
     "XLA compile s",
     "chunk s (median)",
     "state MiB / lane",
-    "device peak MiB / lane",
+    "device MiB in use / lane",
 ]
 
 
@@ -117,7 +122,7 @@ def row(r: dict) -> list:
             "compile_s",
             "chunk_s",
             "state_mb_per_lane",
-            "peak_mb_per_lane",
+            "device_mb_per_lane",
         )
     ]
 
