@@ -21,7 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from hebijax import env as henv
-from hebijax import rewards, tasks
+from hebijax import rewards, sharding, tasks
 from hebijax.config import ConfigError
 from hebijax.evaluate import SequenceRecord
 from hebijax.sacx import agent
@@ -96,12 +96,27 @@ class Experiment:
     seed: int
     chunk_steps: int
 
+    @functools.cached_property
+    def mesh(self):
+        """Lanes over several local devices (hebijax.sharding); None on one device."""
+        return sharding.default_mesh(self.num_lanes)
+
     def init_state(self) -> agent.TrainState:
         keys = jax.random.split(jax.random.key(self.seed), self.num_lanes)  # [E]
+        if self.mesh is not None:
+            return sharding.init_sharded(self.agent_config, self.env_fns, keys, self.mesh)
         return agent.init(self.agent_config, self.env_fns, keys)
+
+    def place(self, state: agent.TrainState) -> agent.TrainState:
+        """Put a restored state where the chunk expects it (its lane shards, if any)."""
+        return state if self.mesh is None else sharding.shard_state(state, self.mesh)
 
     @functools.cached_property
     def train_chunk(self):
+        if self.mesh is not None:
+            return sharding.make_sharded_chunk(
+                self.agent_config, self.env_fns, self.chunk_steps, self.mesh
+            )
         return agent.make_train_chunk(self.agent_config, self.env_fns, self.chunk_steps)
 
     def chunk_key(self, chunk_index: int) -> jax.Array:

@@ -33,8 +33,8 @@ from hebijax.sacx.agent import WallClockPacer
 
 CONTROL_DT_S = 0.025
 RECORD_KEYS = ("rewards", "intention", "step_in_episode", "episode", "info")
-# Fields a resumed run may change: extend the budget, or log differently.
-RESUMABLE_CHANGES = {"budget_episodes", "log", "realtime"}
+# Fields a resumed run may change (the budget may not: it sizes the replay buffer).
+RESUMABLE_CHANGES = {"log", "realtime"}
 
 
 class StopRequested:
@@ -52,8 +52,8 @@ class StopRequested:
 
 
 def prepare_workdir(workdir: pathlib.Path, cfg) -> None:
-    """Create DIR and write config.json; refuse a DIR that holds a run of another config (only the
-    budget and logging may change on resume)."""
+    """Create DIR and write config.json; refuse a DIR that holds a run of another config (only
+    logging may change on resume)."""
     workdir.mkdir(parents=True, exist_ok=True)
     resolved = json.loads(cfg.to_json_best_effort())
     path = workdir / "config.json"
@@ -165,6 +165,7 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     if ckpt.latest_step() is not None:
         state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+        state = exp.place(state)
         print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
