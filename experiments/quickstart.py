@@ -1,9 +1,10 @@
-"""The default of ``make train``: Daisy4 StandUpright, one seed, on CPU in well under 15 minutes.
+"""The default of ``make train``: Daisy4 StandUpright, one seed, 20 episodes, on CPU.
 
-A real (short) run of the full system: HEBI actuator model, proprioceptive reward, SAC-X with the
-paper's networks. The paper learns this cell in under 20 episodes; 20 episodes here take about
-CPU minutes, dominated by the learner. U = 0.25 keeps the CPU run short; the paper-faithful
-default elsewhere is U = 1 (see SACX.md).
+A real (short) run of the full system with the shared defaults (HEBI actuator model,
+proprioceptive reward, SAC-X with the paper's networks, U = 1 learner update per env step). The
+paper learns this cell in under 20 episodes; on an H200 our 3 seeds met the threshold at episodes
+11, 14 and 17 (docs/results/). U = 0.25, tried first to shorten the CPU run, collapsed to
+saturated policy means and did not recover within 20 episodes, so the quickstart keeps U = 1.
 """
 
 from hebijax import configs
@@ -18,5 +19,4 @@ def get_config(arg=None):
     c.agent.scheduler = "fixed"
     c.num_seeds = 1
     c.budget_episodes = 20
-    c.agent.learner_steps_per_env_step = 0.25
     return c
