@@ -215,3 +215,45 @@ def test_sigkill_during_save_leaves_previous_checkpoint(tmp_path):
         ckpt.close()
         assert host["chunk"] == step and int(state["n"]) == step
         assert float(state["w"][0]) == float(step)
+
+
+TINY_OVERRIDES = [
+    "--config.num_seeds=1",
+    "--config.budget_episodes=1",
+    "--config.env.episode_steps=20",
+    "--config.env.sequence_steps=10",
+    "--config.eval.window=1",
+    "--config.agent.segment_length=5",
+    "--config.agent.batch_size=2",
+    "--config.agent.num_value_samples=2",
+    "--config.agent.replay_capacity=200",
+    "--config.agent.policy_torso=(8,)",
+    "--config.agent.policy_head=(8,)",
+    "--config.agent.critic_torso=(8,)",
+    "--config.agent.critic_head=(8,)",
+    "--config.log.tensorboard=False",
+]
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "multi_task.py:daisy4",  # SAC-U, K = 3
+        "reach_target.py:daisy4,sac_q",  # SAC-Q, target in the observation, K = 4
+        "rough_terrain.py:daisy4,4",  # pedestals resampled at reset
+        "skates.py:florence_skates,single",  # passive wheels, plate-free feet
+        "real_robot.py",  # one 20 s sequence per episode, K = 6
+    ],
+)
+def test_experiment_family_runs_one_tiny_chunk(spec, tmp_path):
+    """Each family's real config, shrunk to a 20-step episode and tiny networks, trains a chunk."""
+    extra = list(TINY_OVERRIDES)
+    if spec == "real_robot.py":
+        extra[3] = "--config.env.sequence_steps=20"  # the family's one-sequence episodes
+    code = train.cli([f"--config={EXPERIMENTS / spec}", *extra, f"--workdir={tmp_path}"])
+    assert code == 0
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["aggregate"]["num_episodes"] == 1
+    rows = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
+    cfg = json.loads((tmp_path / "config.json").read_text())
+    assert {s["task"] for r in rows for s in r["sequences"]} <= set(cfg["tasks"].split(","))

@@ -148,6 +148,10 @@ def table_reach(runs: Sequence[Run]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _h_max(run: Run) -> float:
+    return float(run.config["env"]["h_max"])
+
+
 def table_terrain(runs: Sequence[Run]) -> str:
     rough = [r for r in runs if r.family == "rough_terrain"]
     if not rough:
@@ -158,10 +162,10 @@ def table_terrain(runs: Sequence[Run]) -> str:
         "| creature | h_max (cm) | episodes (ours) | paper's largest h_max (cm) |",
         "|---|---|---|---|",
     ]
-    for r in sorted(rough, key=lambda r: (_creature_order(r.creature), r.config["h_max"])):
+    for r in sorted(rough, key=lambda r: (_creature_order(r.creature), _h_max(r))):
         agg = _agg_task(r, "walk_forward")
         lines.append(
-            f"| {r.creature} | {100 * r.config['h_max']:.0f} | "
+            f"| {r.creature} | {100 * _h_max(r):.0f} | "
             f"{_fmt_ours(agg['episodes_to_threshold'] if agg else None)} | "
             f"{paper.TERRAIN_H_MAX_CM.get(r.creature, '—')} |"
         )
@@ -194,7 +198,8 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
             ylabel="first-sequence return",
             title=f"{run.creature} {task} ({run.family})",
         )
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
         fig.tight_layout()
         path = out_dir / f"{run.creature}_{run.family}_{task}_{run.path.name}.png"
         fig.savefig(path, dpi=90)
