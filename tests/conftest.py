@@ -11,6 +11,8 @@ os.environ.setdefault(
     "JAX_COMPILATION_CACHE_DIR", str(pathlib.Path.home() / ".cache" / "hebijax" / "jax")
 )
 
+import signal  # noqa: E402
+
 import jax  # noqa: E402
 import pytest  # noqa: E402
 
@@ -31,3 +33,26 @@ def key():
 @pytest.fixture(scope="session")
 def repo_root() -> pathlib.Path:
     return ROOT
+
+
+def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
+    """The tiny training run (experiments/tiny.py: daisy4 stand_upright, 2 lanes, 4 x 20 steps)
+    under base/hebijax_tiny_runs/tiny, trained once; train's signal handlers are put back."""
+    from hebijax import train
+
+    workdir = base / "hebijax_tiny_runs" / "tiny"
+    if not (workdir / "results.json").exists():
+        handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            tiny = f"--config={ROOT / 'experiments' / 'tiny.py'}"
+            assert train.cli([tiny, f"--workdir={workdir}"]) == 0
+        finally:
+            for s, h in handlers.items():
+                signal.signal(s, h)
+    return workdir
+
+
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory) -> pathlib.Path:
+    """One tiny run per test session, shared by the render and notebook tests."""
+    return build_tiny_run(tmp_path_factory.getbasetemp())

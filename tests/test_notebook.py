@@ -3,37 +3,13 @@
 import ast
 import os
 import pathlib
-import signal
 import subprocess
 import sys
 
 import nbformat
-import pytest
-
-from hebijax import train
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "creature_results.ipynb"
-TINY = f"--config={ROOT / 'experiments' / 'tiny.py'}"  # daisy4 stand_upright, 2 lanes, 4 x 20 steps
-
-
-def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
-    """The tiny run under base/hebijax_tiny_runs/tiny, trained once per session (shared with
-    test_render.py, which builds the same path); train's signal handlers are put back after."""
-    workdir = base / "hebijax_tiny_runs" / "tiny"
-    if not (workdir / "results.json").exists():
-        handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            assert train.cli([TINY, f"--workdir={workdir}"]) == 0
-        finally:
-            for s, h in handlers.items():
-                signal.signal(s, h)
-    return workdir
-
-
-@pytest.fixture(scope="session")
-def tiny_run(tmp_path_factory) -> pathlib.Path:
-    return build_tiny_run(tmp_path_factory.getbasetemp())
 
 
 def _code_cells():

@@ -3,38 +3,17 @@
 import json
 import pathlib
 import shutil
-import signal
 
 import jax
 import numpy as np
 import pytest
 
-from hebijax import render, train
+from hebijax import render
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-TINY = f"--config={ROOT / 'experiments' / 'tiny.py'}"  # daisy4 stand_upright, 2 lanes, 4 x 20 steps
 TASK = "stand_upright"
 # One tiny episode: the notebook renders the same length, so the compiled rollout is shared.
 STEPS = 20
-
-
-def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
-    """The tiny run under base/hebijax_tiny_runs/tiny, trained once per session (the notebook test
-    reuses it); the SIGINT/SIGTERM handlers train installs are put back afterwards."""
-    workdir = base / "hebijax_tiny_runs" / "tiny"
-    if not (workdir / "results.json").exists():
-        handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            assert train.cli([TINY, f"--workdir={workdir}"]) == 0
-        finally:
-            for s, h in handlers.items():
-                signal.signal(s, h)
-    return workdir
-
-
-@pytest.fixture(scope="session")
-def tiny_run(tmp_path_factory) -> pathlib.Path:
-    return build_tiny_run(tmp_path_factory.getbasetemp())
 
 
 @pytest.fixture(scope="module")

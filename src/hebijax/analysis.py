@@ -35,14 +35,8 @@ def curves_figure(runs: list[report.Run]):
     panels = [(r, t) for r in runs for t in r.tasks]
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.6 * max(len(panels), 1)), squeeze=False)
     for ax, (run, task) in zip(axes[:, 0], panels, strict=True):
-        for lane in sorted({e["lane"] for e in run.episodes}):
-            pts = [
-                (e["episode"], e["sequences"][0]["reward"])
-                for e in run.episodes
-                if e["lane"] == lane and e["sequences"][0]["task"] == task
-            ]
-            if pts:
-                ax.plot(*zip(*pts, strict=True), marker=".", lw=1, label=f"lane {lane}")
+        for lane, pts in report.first_sequence_curves(run, task).items():
+            ax.plot(*zip(*pts, strict=True), marker=".", lw=1, label=f"lane {lane}")
         ax.set(title=f"{run.path.name}: {task}", xlabel="episode", ylabel="first-seq. return")
         ax.legend(fontsize=7)
     fig.tight_layout()

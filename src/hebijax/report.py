@@ -172,6 +172,16 @@ def table_terrain(runs: Sequence[Run]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def first_sequence_curves(run: Run, task: str) -> dict[int, list[tuple[int, float]]]:
+    """Per lane, (episode, first-sequence return) of the episodes where `task` ran first."""
+    curves: dict[int, list[tuple[int, float]]] = {}
+    for e in run.episodes:
+        first = e["sequences"][0]
+        if first["task"] == task:
+            curves.setdefault(e["lane"], []).append((e["episode"], first["reward"]))
+    return dict(sorted(curves.items()))
+
+
 def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
     """One PNG per task: first-sequence intention return per episode, a line per lane."""
     import matplotlib
@@ -182,14 +192,8 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
     written = []
     for task in run.tasks:
         fig, ax = plt.subplots(figsize=(6, 3.5))
-        for lane in sorted({e["lane"] for e in run.episodes}):
-            pts = [
-                (e["episode"], e["sequences"][0]["reward"])
-                for e in run.episodes
-                if e["lane"] == lane and e["sequences"][0]["task"] == task
-            ]
-            if pts:
-                ax.plot(*zip(*pts, strict=True), marker=".", lw=1, label=f"seed lane {lane}")
+        for lane, pts in first_sequence_curves(run, task).items():
+            ax.plot(*zip(*pts, strict=True), marker=".", lw=1, label=f"seed lane {lane}")
         ref = paper.paper_episodes(run.creature, task) if run.family == "single_task" else None
         if ref is not None:
             ax.axvline(paper.paper_upper_bound(ref), color="k", ls="--", lw=1, label="paper")
