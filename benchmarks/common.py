@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime
+import os
 import pathlib
 import platform
 import shlex
@@ -34,7 +35,8 @@ def device_header() -> str:
         f"- date: {now}\n- device: {dev.platform} / {kind} (x{jax.device_count()}), host "
         f"{platform.processor() or platform.machine()}\n- versions: python "
         f"{platform.python_version()}, jax {jax.__version__}, mujoco {mujoco.__version__}, "
-        f"mujoco-mjx {mjx_version}\n- command: `{cmd}`\n"
+        f"mujoco-mjx {mjx_version}\n- XLA_FLAGS: `{os.environ.get('XLA_FLAGS', '') or '(none)'}`\n"
+        f"- command: `{cmd}`\n"
     )
 
 
@@ -84,7 +86,6 @@ def ints(text: str) -> list[int]:
 
 def force_cpu_devices(num: int) -> None:
     """Split the host CPU into `num` JAX devices; must run before jax is imported."""
-    import os
 
     if "jax" in sys.modules:
         raise RuntimeError("force_cpu_devices must be called before jax is imported")

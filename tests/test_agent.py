@@ -249,6 +249,39 @@ def test_config_errors_that_need_the_env(env, kwargs, match):
         agent.AgentConfig(**kwargs).validate_for_env(env)
 
 
+def test_lanes_learn_from_their_own_reward_channel(env):
+    """Task per lane: K = 1 intention, R = 2 env channels; lane e's rewards are channel
+    reward_index[e] of the env (the other channel never reaches its replay)."""
+    one = env._replace(num_tasks=1, num_rewards=len(TASKS))
+    cfg = dataclasses.replace(CFG, scheduler="fixed", fixed_task=0)
+    index = np.array([[1], [0]], np.int32)  # lane 0 learns swing_up, lane 1 hang_still
+    state = agent.init(cfg, one, jax.random.split(jax.random.key(3), 2), index)
+    chunk = agent.make_train_chunk(cfg, one, 30, name="test_agent_channels")
+    state, m = jax.device_get(chunk(state, jax.random.key(4)))
+    assert m["rewards"].shape == (2, 30, 1)
+    for lane, channel in enumerate([1, 0]):
+        expected = m["info"][f"reward/{TASKS[channel]}"][lane]  # [N]
+        np.testing.assert_array_equal(m["rewards"][lane, :, 0], expected)
+        assert not np.allclose(expected, m["info"][f"reward/{TASKS[1 - channel]}"][lane])
+    np.testing.assert_array_equal(state.reward_index, index)
+    stored = state.replay.data.rewards[0, 0, :, 0]  # lane 0, slot 0: steps 0..L-1
+    np.testing.assert_array_equal(stored, m["rewards"][0, : stored.shape[0], 0])
+
+
+@pytest.mark.parametrize(
+    "index,match",
+    [
+        (np.array([[2], [0]]), r"values in \[0, 2\]: need \[0, 2\)"),
+        (np.array([[0, 1], [0, 1]]), r"shape \(2, 2\): need \[E, K\] = \(2, 1\)"),
+    ],
+)
+def test_reward_index_errors(env, index, match):
+    one = env._replace(num_tasks=1, num_rewards=len(TASKS))
+    cfg = dataclasses.replace(CFG, scheduler="fixed", fixed_task=0)
+    with pytest.raises(ValueError, match=match):
+        agent.init(cfg, one, jax.random.split(jax.random.key(3), 2), index)
+
+
 def test_wall_clock_pacer():
     assert agent.WallClockPacer(0.02).wait(5) == 0.0  # off by default
     pacer = agent.WallClockPacer(0.02, enabled=True)

@@ -32,6 +32,7 @@ CONFIG_ARGS = [
     "real_robot.py",
     "quickstart.py",
     "tiny.py:dog,stand_upright+walk_forward,sac_u",
+    "single_task.py:daisy4,stand_upright+lift_foot_1+turn_left+walk_forward",
 ]
 
 
@@ -57,6 +58,13 @@ def test_paper_budgets_are_three_times_the_paper():
         load_experiment(str(EXPERIMENTS / "single_task.py:daisy6,stand_upright")).budget_episodes
         == 60
     )
+    # Several cells side by side: every lane runs to the largest budget (walk_forward's 480).
+    grid = load_experiment(str(EXPERIMENTS / "single_task.py:daisy4,stand_upright+walk_forward"))
+    assert (
+        grid.budget_episodes == 480
+        and grid.task_per_lane
+        and grid.tasks == ("stand_upright,walk_forward")
+    )
 
 
 MALFORMED = [
@@ -80,6 +88,8 @@ MALFORMED = [
     (["--config.eval.success_rate=2"], "config.eval.success_rate"),
     (["--config.h_lift=0"], "config.h_lift"),
     (["--config.tasks=stand_upright,walk_forward"], "config.agent.scheduler"),
+    (["--config.task_per_lane=True", "--config.agent.scheduler=sac_u"], "config.agent.scheduler"),
+    (["--config.task_per_lane=True", "--config.agent.fixed_task=1"], "config.agent.fixed_task"),
 ]
 
 
@@ -257,3 +267,30 @@ def test_experiment_family_runs_one_tiny_chunk(spec, tmp_path):
     rows = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
     cfg = json.loads((tmp_path / "config.json").read_text())
     assert {s["task"] for r in rows for s in r["sequences"]} <= set(cfg["tasks"].split(","))
+
+
+def test_task_per_lane_runs_each_task_as_its_own_cell(tmp_path):
+    """stand_upright and walk_forward as two single-task cells of 2 seeds each, in one program:
+    4 lanes, one intention each, each lane reading its own task's reward channel."""
+    spec = f"--config={EXPERIMENTS / 'single_task.py'}:daisy4,stand_upright+walk_forward"
+    extra = [x for x in TINY_OVERRIDES if not x.startswith("--config.num_seeds")]
+    code = train.cli([spec, *extra, "--config.num_seeds=2", f"--workdir={tmp_path}"])
+    assert code == 0
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["meta"]["lane_tasks"] == [["stand_upright"]] * 2 + [["walk_forward"]] * 2
+    agg = results["aggregate"]
+    assert agg["num_seeds"] == 2 and agg["all_tasks_episodes"] is None
+    assert [len(agg["tasks"][t]["episodes_per_seed"]) for t in agg["tasks"]] == [2, 2]
+    rows = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
+    for r in rows:
+        want = "stand_upright" if r["lane"] < 2 else "walk_forward"
+        assert {s["task"] for s in r["sequences"]} == {want}
+    from hebijax.render import restore_run
+
+    exp, state, _ = restore_run(tmp_path)
+    assert (exp.env_fns.num_tasks, exp.env_fns.reward_dim, exp.num_lanes) == (1, 2, 4)
+    np.testing.assert_array_equal(np.asarray(state.reward_index), [[0], [0], [1], [1]])
+    row = next(x for x in (tmp_path / "report.md").read_text().splitlines() if "| daisy4 |" in x)
+    cells = row.split("|")[2:7]  # stand_upright, lift_foot_1, turn_left, walk_left, walk_forward
+    assert not cells[0].strip().startswith("—") and not cells[4].strip().startswith("—"), row
+    assert cells[1].strip().startswith("—"), row  # lift_foot_1 was not run

@@ -67,6 +67,9 @@ def base_config() -> ml_collections.ConfigDict:
     c.h_lift = 0.05  # m: r_lift = min(1, h / h_lift); 1.0 is the paper's literal min(1, h)
     c.seed = 0
     c.num_seeds = 3  # independent lanes, vmapped side by side
+    # True: every task of `tasks` is its own single-task cell of num_seeds lanes (fixed
+    # scheduler, one intention per lane), all cells side by side in one program.
+    c.task_per_lane = False
     c.budget_episodes = 60
     c.chunk_episodes = 1  # episodes per jitted chunk (host work happens between chunks)
     c.realtime = False  # sleep the host loop to 25 ms per control step (demos, hardware)
@@ -138,10 +141,22 @@ def validate(cfg) -> dict:
         tasks.validate_tasks(names, creature.spec.n_feet, cfg.creature)
     except ValueError as err:
         raise ConfigError(f"config.tasks={cfg.tasks!r}: {err}") from None
-    if cfg.agent.scheduler == "fixed" and len(names) != 1:
+    if not isinstance(cfg.task_per_lane, bool):
+        raise ConfigError(f"config.task_per_lane={cfg.task_per_lane!r}: allowed True or False")
+    if cfg.task_per_lane and cfg.agent.scheduler != "fixed":
+        raise ConfigError(
+            f"config.agent.scheduler={cfg.agent.scheduler!r}: config.task_per_lane=True runs one "
+            "single-task cell per task and needs 'fixed'"
+        )
+    if cfg.task_per_lane and cfg.agent.fixed_task != 0:
+        raise ConfigError(
+            f"config.agent.fixed_task={cfg.agent.fixed_task!r}: must be 0 with "
+            "config.task_per_lane=True (each lane has one intention)"
+        )
+    if cfg.agent.scheduler == "fixed" and len(names) != 1 and not cfg.task_per_lane:
         raise ConfigError(
             f"config.agent.scheduler='fixed' runs one task but config.tasks has {len(names)}: "
-            "use 'sac_u' or 'sac_q' for several"
+            "use 'sac_u' or 'sac_q' for several, or config.task_per_lane=True for one cell each"
         )
     env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
     total_steps = cfg.budget_episodes * env_cfg.episode_steps

@@ -110,21 +110,27 @@ def lane_results(
 
 
 def aggregate_seeds(lanes: Sequence[dict]) -> dict:
-    """Mean over seeds of episodes-to-threshold (only where every seed reached it) and finals."""
+    """Mean over seeds of episodes-to-threshold (only where every seed reached it) and finals.
+
+    Each task is aggregated over the lanes that learn it: all lanes of a shared task set, or the
+    seeds of its own cell in a task-per-lane run (lanes with different task sets; there the
+    all-tasks numbers are None and num_seeds counts the seeds of one cell)."""
     if not lanes:
         raise ValueError("aggregate_seeds: no lanes given")
-    tasks = list(lanes[0]["tasks"])
-    out = {"num_seeds": len(lanes), "tasks": {}}
+    tasks = list(dict.fromkeys(t for lane in lanes for t in lane["tasks"]))
+    shared = all(list(lane["tasks"]) == list(lanes[0]["tasks"]) for lane in lanes)
+    out = {"num_seeds": len(lanes) if shared else len(lanes) // len(tasks), "tasks": {}}
     for t in tasks:
-        eps = [lane["tasks"][t]["episodes_to_threshold"] for lane in lanes]
-        finals = [lane["tasks"][t]["final_metric"] for lane in lanes]
+        of_task = [lane for lane in lanes if t in lane["tasks"]]
+        eps = [lane["tasks"][t]["episodes_to_threshold"] for lane in of_task]
+        finals = [lane["tasks"][t]["final_metric"] for lane in of_task]
         out["tasks"][t] = {
             "episodes_to_threshold": _mean_if_all(eps),
             "episodes_per_seed": eps,
             "seeds_reached": sum(e is not None for e in eps),
             "final_metric": _mean_if_all(finals),
         }
-    all_eps = [lane["all_tasks_episodes"] for lane in lanes]
+    all_eps = [lane["all_tasks_episodes"] for lane in lanes] if shared else []
     out["all_tasks_episodes"] = _mean_if_all(all_eps)
     out["all_tasks_per_seed"] = all_eps
     out["num_episodes"] = min(lane["num_episodes"] for lane in lanes)

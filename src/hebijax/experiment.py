@@ -44,8 +44,14 @@ def _flatten_info(info: dict[str, Any]) -> dict[str, jax.Array]:
     return flat
 
 
-def make_env_fns(creature, env_config, task_names: tuple[str, ...], h_lift: float) -> EnvFns:
-    """The hebijax robot env behind the learner's `EnvFns` interface (docs/CONTRACTS.md)."""
+def make_env_fns(
+    creature, env_config, task_names: tuple[str, ...], h_lift: float, num_intentions: int = 0
+) -> EnvFns:
+    """The hebijax robot env behind the learner's `EnvFns` interface (docs/CONTRACTS.md).
+
+    The env's reward channels are the rewards of `task_names` [R]; the learner has
+    `num_intentions` intentions (0: one per task). A task-per-lane run has 1 intention per lane
+    and R = len(task_names) channels, each lane picking its own (`Experiment.reward_index`)."""
     spec = creature.spec
     low = jnp.asarray(spec.action_low, jnp.float32)  # [A]
     high = jnp.asarray(spec.action_high, jnp.float32)  # [A]
@@ -57,7 +63,7 @@ def make_env_fns(creature, env_config, task_names: tuple[str, ...], h_lift: floa
     def step(state, action):
         d = low + 0.5 * (action + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax]
         state, obs, proprio, info = henv.step(creature, env_config, state, d)
-        r = rewards.task_rewards(task_names, proprio, h_lift=h_lift)  # [K]
+        r = rewards.task_rewards(task_names, proprio, h_lift=h_lift)  # [R]
         terms = rewards.reward_terms(proprio, h_lift=h_lift)
         return state, obs, r, _flatten_info(info) | terms
 
@@ -66,9 +72,10 @@ def make_env_fns(creature, env_config, task_names: tuple[str, ...], h_lift: floa
         step=step,
         obs_dim=henv.obs_dim(creature, env_config),
         act_dim=spec.act_dim,
-        num_tasks=len(task_names),
+        num_tasks=num_intentions or len(task_names),
         episode_steps=env_config.episode_steps,
         sequence_steps=env_config.sequence_steps,
+        num_rewards=len(task_names),
     )
 
 
@@ -85,16 +92,44 @@ def observation_scaling(creature, env_config) -> tuple[tuple[float, ...], tuple[
 
 @dataclasses.dataclass(frozen=True)
 class Experiment:
-    """Everything a run needs, built once from a validated config."""
+    """Everything a run needs, built once from a validated config.
+
+    Lanes: `num_seeds` independent seeds of one SAC-X learner over all `task_names`; or, with
+    `task_per_lane`, one single-task cell per task with `num_seeds` lanes each, side by side in
+    one program (lane = cell * num_seeds + seed; no data or parameters are shared).
+    """
 
     creature: Any
     task_names: tuple[str, ...]
     env_config: Any
     agent_config: agent.AgentConfig
     env_fns: EnvFns
-    num_lanes: int
+    num_seeds: int
     seed: int
     chunk_steps: int
+    task_per_lane: bool = False
+
+    @property
+    def num_lanes(self) -> int:
+        return self.num_seeds * (len(self.task_names) if self.task_per_lane else 1)
+
+    def lane_tasks(self, lane: int) -> tuple[str, ...]:
+        """The tasks lane `lane` learns, in its intention order."""
+        if not 0 <= lane < self.num_lanes:
+            raise ValueError(f"lane={lane}: the run has lanes 0..{self.num_lanes - 1}")
+        if self.task_per_lane:
+            return (self.task_names[lane // self.num_seeds],)
+        return self.task_names
+
+    def lanes_of_task(self, task: str) -> list[int]:
+        return [e for e in range(self.num_lanes) if task in self.lane_tasks(e)]
+
+    def reward_index(self) -> np.ndarray:
+        """[E, K] int32: the env reward channel (index into task_names) of each lane's intention."""
+        rows = [
+            [self.task_names.index(t) for t in self.lane_tasks(e)] for e in range(self.num_lanes)
+        ]
+        return np.asarray(rows, np.int32)
 
     @functools.cached_property
     def mesh(self):
@@ -104,8 +139,10 @@ class Experiment:
     def init_state(self) -> agent.TrainState:
         keys = jax.random.split(jax.random.key(self.seed), self.num_lanes)  # [E]
         if self.mesh is not None:
-            return sharding.init_sharded(self.agent_config, self.env_fns, keys, self.mesh)
-        return agent.init(self.agent_config, self.env_fns, keys)
+            return sharding.init_sharded(
+                self.agent_config, self.env_fns, keys, self.mesh, self.reward_index()
+            )
+        return agent.init(self.agent_config, self.env_fns, keys, self.reward_index())
 
     def place(self, state: agent.TrainState) -> agent.TrainState:
         """Put a restored state where the chunk expects it (its lane shards, if any)."""
@@ -128,7 +165,8 @@ def build(cfg, built: dict) -> Experiment:
     """`built` is `configs.validate(cfg)`: creature, tasks, env and agent configs."""
     creature, names, env_cfg = built["creature"], built["tasks"], built["env"]
     env_cfg = dataclasses.replace(env_cfg, use_target="reach_target" in names)
-    env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift)
+    per_lane = bool(cfg.task_per_lane)
+    env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift, 1 if per_lane else 0)
     offset, scale = observation_scaling(creature, env_cfg)
     agent_cfg = dataclasses.replace(built["agent"], obs_offset=offset, obs_scale=scale)
     try:
@@ -142,9 +180,10 @@ def build(cfg, built: dict) -> Experiment:
         env_config=env_cfg,
         agent_config=agent_cfg,
         env_fns=env_fns,
-        num_lanes=cfg.num_seeds,
+        num_seeds=cfg.num_seeds,
         seed=cfg.seed,
         chunk_steps=cfg.chunk_episodes * env_cfg.episode_steps,
+        task_per_lane=per_lane,
     )
 
 

@@ -2,7 +2,7 @@
 
     python -m hebijax.render --creature NAME --out FILE.png            # a still, default pose
     python -m hebijax.render --workdir DIR --task T --out FILE.mp4 \
-        [--lane 0] [--steps N] [--width W --height H] [--seed S]       # a trained policy
+        [--lane L] [--steps N] [--width W --height H] [--seed S]       # a trained policy
 
 Shape letters: T control steps rendered, Q = nq (qpos size), H, W image height and width.
 
@@ -124,8 +124,23 @@ def _read_config(workdir: pathlib.Path) -> dict:
     return json.loads(path.read_text())
 
 
-def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps, size) -> None:
-    """One-line errors for what can be checked before anything is built or compiled."""
+def lanes_of_task(cfg: dict, task: str) -> list[int]:
+    """Lanes of a run (its config.json dict) that learn `task` (see Experiment.lane_tasks)."""
+    tasks = tuple(t.strip() for t in cfg["tasks"].split(",") if t.strip())
+    seeds = cfg["num_seeds"]
+    if task not in tasks:
+        return []
+    if cfg.get("task_per_lane"):
+        cell = tasks.index(task)
+        return list(range(cell * seeds, (cell + 1) * seeds))
+    return list(range(seeds))
+
+
+def _check_request(
+    workdir: pathlib.Path, cfg: dict, task: str, lane: int | None, steps, size
+) -> int:
+    """One-line errors for what can be checked before anything is built or compiled; returns
+    the lane (None: the first lane that learns the task)."""
     for name, value in zip(("width", "height"), size, strict=True):
         if not (isinstance(value, int) and value >= 16 and value % 2 == 0):
             raise RenderError(f"--{name}={value!r}: must be an even integer >= 16 (H.264)")
@@ -134,11 +149,15 @@ def _check_request(workdir: pathlib.Path, cfg: dict, task: str, lane: int, steps
         raise RenderError(
             f"--task={task!r}: not a task of the run in {workdir}; its tasks: {tasks}"
         )
-    if not 0 <= lane < cfg["num_seeds"]:
-        raise RenderError(f"--lane={lane}: the run has lanes 0..{cfg['num_seeds'] - 1}")
+    lanes = lanes_of_task(cfg, task)
+    if lane is None:
+        lane = lanes[0]
+    if lane not in lanes:
+        raise RenderError(f"--lane={lane}: the lanes of the run that learn {task!r} are {lanes}")
     if steps is not None and (not isinstance(steps, int) or steps < 1):
         raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
     _check_checkpoint(workdir)
+    return lane
 
 
 def _check_checkpoint(workdir: pathlib.Path) -> None:
@@ -181,16 +200,18 @@ def lane_policy(state, lane: int):
     return jax.tree.map(lambda x: x[lane], state.policy)
 
 
-def rollout_fn(exp, task: str, steps: int):
+def rollout_fn(exp, task: str, steps: int, lane: int = 0):
     """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
     task, geom_pos [G, 3] of the episode's terrain, target [2] world-frame ReachTarget target):
-    the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan)."""
+    the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan).
+    `lane` picks the intention order (a task-per-lane run has one intention per lane)."""
     import jax
     import jax.numpy as jnp
 
     from hebijax.sacx import agent
 
-    k = exp.task_names.index(task)
+    k = exp.lane_tasks(lane).index(task)  # intention
+    channel = exp.task_names.index(task)  # env reward channel
     nets = agent.build(exp.agent_config, exp.env_fns).nets
 
     def run(params, key):
@@ -201,7 +222,7 @@ def rollout_fn(exp, task: str, steps: int):
             mean, _ = nets.policy_apply(params, obs)  # [K, A]
             action = jnp.clip(mean[k], -1.0, 1.0)  # [A]
             env_state, obs, rewards, _ = exp.env_fns.step(env_state, action)
-            return (env_state, obs), (env_state.data.qpos, rewards[k])
+            return (env_state, obs), (env_state.data.qpos, rewards[channel])
 
         (last, _), (qpos, reward) = jax.lax.scan(body, (env_state, obs), None, length=steps)
         return qpos, reward, last.model_fields["geom_pos"], last.target
@@ -209,12 +230,12 @@ def rollout_fn(exp, task: str, steps: int):
     return jax.jit(run)
 
 
-def rollout(exp, policy, task: str, steps: int, seed: int = 0) -> dict:
+def rollout(exp, policy, task: str, steps: int, seed: int = 0, lane: int = 0) -> dict:
     """`rollout_fn` run once from key `seed`, as host arrays: qpos, reward, geom_pos, target."""
     import jax
     import numpy as np
 
-    out = rollout_fn(exp, task, steps)(policy, jax.random.key(seed))
+    out = rollout_fn(exp, task, steps, lane)(policy, jax.random.key(seed))
     return dict(zip(("qpos", "reward", "geom_pos", "target"), map(np.asarray, out), strict=True))
 
 
@@ -306,7 +327,7 @@ def render_policy(
     workdir: str | pathlib.Path,
     task: str,
     out: str | pathlib.Path,
-    lane: int = 0,
+    lane: int | None = None,
     steps: int | None = None,
     width: int = 320,
     height: int = 240,
@@ -319,10 +340,10 @@ def render_policy(
     """
     choose_gl_backend()
     workdir = pathlib.Path(workdir)
-    _check_request(workdir, _read_config(workdir), task, lane, steps, (width, height))
+    lane = _check_request(workdir, _read_config(workdir), task, lane, steps, (width, height))
     exp, state, _ = restore_run(workdir)
     n = exp.env_config.episode_steps if steps is None else steps
-    traj = rollout(exp, lane_policy(state, lane), task, n, seed)
+    traj = rollout(exp, lane_policy(state, lane), task, n, seed, lane)
     frames = render_rollout(exp, traj, width, height)
     return write_frames(frames, out, fps=1.0 / exp.env_config.control_dt)
 
@@ -337,7 +358,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workdir", help="video mode: a hebijax.train workdir")
     parser.add_argument("--task", help="video mode: one of the run's tasks")
     parser.add_argument("--out", required=True, help="output .png (still) or .mp4 (video)")
-    parser.add_argument("--lane", type=int, default=0, help="video mode: which seed lane")
+    parser.add_argument(
+        "--lane",
+        type=int,
+        default=None,
+        help="video mode: which lane (default: the first that learns --task)",
+    )
     parser.add_argument("--steps", type=int, default=None, help="control steps (one episode)")
     parser.add_argument("--terrain", default="flat", help="still mode: flat | pedestals")
     parser.add_argument("--width", type=int, default=None, help="480 (still) / 320 (video)")

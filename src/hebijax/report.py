@@ -43,6 +43,16 @@ class Run:
     def family(self) -> str:
         return self.config.get("family", "single_task")
 
+    @property
+    def single_task_cells(self) -> tuple[str, ...]:
+        """Tasks this run measured as single-task cells: its one task, or every task of a
+        task-per-lane run (`config.task_per_lane`)."""
+        if self.family != "single_task":
+            return ()
+        if self.config.get("task_per_lane") or len(self.tasks) == 1:
+            return self.tasks
+        return ()
+
 
 def load_run(path: pathlib.Path) -> Run:
     missing = [n for n in ("config.json", "results.json") if not (path / n).exists()]
@@ -80,7 +90,7 @@ def _agg_task(run: Run, task: str) -> dict | None:
 
 
 def table1(runs: Sequence[Run]) -> str:
-    single = [r for r in runs if r.family == "single_task" and len(r.tasks) == 1]
+    single = [r for r in runs if r.single_task_cells]
     creatures = sorted({r.creature for r in single}, key=_creature_order)
     if not creatures:
         return ""
@@ -94,11 +104,13 @@ def table1(runs: Sequence[Run]) -> str:
     for c in creatures:
         row = [c]
         for task in TABLE1_COLUMNS:
-            run = next((r for r in single if r.creature == c and r.tasks == (task,)), None)
+            run = next((r for r in single if r.creature == c and task in r.single_task_cells), None)
             agg = _agg_task(run, task) if run else None
             ref = paper.paper_episodes(c, task)
             row.append(cell(agg["episodes_to_threshold"], ref) if agg else f"— / {ref or '—'}")
-        run = next((r for r in single if r.creature == c and r.tasks == ("walk_forward",)), None)
+        run = next(
+            (r for r in single if r.creature == c and "walk_forward" in r.single_task_cells), None
+        )
         agg = _agg_task(run, "walk_forward") if run else None
         vel = agg["final_metric"] if agg else None
         ref_v = paper.TABLE1_WALK_FORWARD_VELOCITY.get(c)

@@ -32,6 +32,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
@@ -143,11 +144,15 @@ def abstract_sharded(abstract_state: Any, mesh: Mesh) -> Any:
 
 
 def init_sharded(
-    config: agent.AgentConfig, env: EnvFns, keys: jax.Array, mesh: Mesh
+    config: agent.AgentConfig,
+    env: EnvFns,
+    keys: jax.Array,
+    mesh: Mesh,
+    reward_index: jax.Array | None = None,
 ) -> agent.TrainState:
     """`agent.init` with each device initialising only its own lanes: keys [E] typed keys.
 
-    Lane i gets keys[i], exactly as in `agent.init(config, env, keys)`. Traceable: under
+    Lane i gets keys[i] (and reward_index[i]), exactly as in `agent.init`. Traceable: under
     `jax.eval_shape` it gives the abstract state (a restore target) without running anything.
     """
     if keys.ndim != 1:
@@ -155,14 +160,19 @@ def init_sharded(
     check_lanes(keys.shape[0], mesh)
     spec = PartitionSpec(LANE_AXIS)
     data = jax.random.key_data(keys)  # [E, 2]
+    if reward_index is None:
+        reward_index = agent.default_reward_index(env, keys.shape[0])
+    agent.check_reward_index(env, reward_index, keys.shape[0])
+    index = jnp.asarray(reward_index, jnp.int32)  # [E, K]
     if jax.process_count() > 1 and not isinstance(data, jax.core.Tracer):
-        data = _place(jax.device_get(data), lane_sharding(mesh))  # a global array of all hosts
+        sharding = lane_sharding(mesh)  # global arrays of all hosts
+        data, index = _place(jax.device_get(data), sharding), _place(np.asarray(index), sharding)
 
-    def local(raw):
-        return agent.init(config, env, jax.random.wrap_key_data(raw))
+    def local(raw, idx):
+        return agent.init(config, env, jax.random.wrap_key_data(raw), idx)
 
-    fn = jax.shard_map(local, mesh=mesh, in_specs=spec, out_specs=spec, check_vma=False)
-    return jax.jit(fn)(data)
+    fn = jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False)
+    return jax.jit(fn)(data, index)
 
 
 def make_sharded_chunk(

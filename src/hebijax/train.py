@@ -127,13 +127,17 @@ def chunk_scalars(metrics: dict, new: dict[int, list], num_lanes: int) -> dict[s
 def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg, host: dict):
     lanes = [
         evaluate.lane_results(
-            records_of_lane(rows, lane), exp.task_names, cfg.eval.window, cfg.eval.success_rate
+            records_of_lane(rows, lane),
+            exp.lane_tasks(lane),
+            cfg.eval.window,
+            cfg.eval.success_rate,
         )
         for lane in range(exp.num_lanes)
     ]
     meta = {
         "creature": cfg.creature,
         "tasks": list(exp.task_names),
+        "lane_tasks": [list(exp.lane_tasks(lane)) for lane in range(exp.num_lanes)],
         "family": cfg.family,
         "episodes": host["episodes"],
         "wall_time_s": host["wall_s"],
@@ -186,7 +190,7 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
         records = jax.device_get({k: metrics[k] for k in RECORD_KEYS})
         new = {
             lane: sequence_records(
-                records, lane, exp.task_names, exp.env_config.sequence_steps, cfg.creature
+                records, lane, exp.lane_tasks(lane), exp.env_config.sequence_steps, cfg.creature
             )
             for lane in range(exp.num_lanes)
         }

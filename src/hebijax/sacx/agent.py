@@ -8,7 +8,8 @@ experiments on a single real robot"). Actor and learner run in lock-step (SACX.m
 control step the lane
   1. picks an intention at every sequence start t = h * xi with its scheduler,
   2. samples a_raw ~ N(mu_k(s), sigma_k(s)) from the ONLINE policy and stores a_raw and log b,
-  3. steps the env with clip(a_raw, -1, 1) and stores the rewards of all K tasks,
+  3. steps the env with clip(a_raw, -1, 1) and stores the rewards of all K tasks (the env's
+     reward channels picked by the lane's `reward_index`),
   4. at an episode end updates the scheduler (SAC-Q) and resets the env,
   5. runs floor(accumulated U) learner updates, where U = `learner_steps_per_env_step`
      (fractional allowed: 0.25 is one update every 4 env steps, so updates per env step average
@@ -33,6 +34,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 import optax
 from flax import struct
 
@@ -191,6 +193,7 @@ class TrainState:
     scheduler: SchedulerState
     env_state: Any
     actor: ActorCarry
+    reward_index: jax.Array  # [K] int32, the env reward channel each intention learns from
     learner_step: jax.Array  # [] int32, learner updates done
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
@@ -262,7 +265,7 @@ def _key(data: jax.Array) -> jax.Array:
     return jax.random.wrap_key_data(data)
 
 
-def _init_lane(parts: Parts, key: jax.Array) -> TrainState:
+def _init_lane(parts: Parts, key: jax.Array, reward_index: jax.Array) -> TrainState:
     c, env = parts.config, parts.env
     k_pi, k_q, k_env, k_run = jax.random.split(key, 4)
     policy, critic = parts.nets.policy_init(k_pi), parts.nets.critic_init(k_q)
@@ -296,6 +299,7 @@ def _init_lane(parts: Parts, key: jax.Array) -> TrainState:
         scheduler=parts.scheduler.init(),
         env_state=env_state,
         actor=actor,
+        reward_index=reward_index.astype(jnp.int32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
@@ -303,12 +307,43 @@ def _init_lane(parts: Parts, key: jax.Array) -> TrainState:
     )
 
 
-def init(config: AgentConfig, env: EnvFns, keys: jax.Array) -> TrainState:
-    """One TrainState per key, stacked: keys [E] (typed PRNG keys) -> TrainState with leading E."""
+def default_reward_index(env: EnvFns, num_lanes: int) -> jax.Array:
+    """[E, K]: intention k of every lane learns from env channel k (R must be >= K)."""
+    if env.reward_dim < env.num_tasks:
+        raise ValueError(f"env has {env.reward_dim} reward channels for {env.num_tasks} tasks")
+    return jnp.tile(jnp.arange(env.num_tasks, dtype=jnp.int32), (num_lanes, 1))
+
+
+def check_reward_index(env: EnvFns, reward_index, num_lanes: int) -> None:
+    """Host check of a concrete [E, K] reward_index against the env's R channels."""
+    shape = tuple(reward_index.shape)
+    if shape != (num_lanes, env.num_tasks):
+        raise ValueError(
+            f"reward_index has shape {shape}: need [E, K] = {(num_lanes, env.num_tasks)}"
+        )
+    if isinstance(reward_index, jax.core.Tracer):
+        return
+    index = np.asarray(reward_index)
+    lo, hi = int(index.min()), int(index.max())
+    if lo < 0 or hi >= env.reward_dim:
+        raise ValueError(f"reward_index values in [{lo}, {hi}]: need [0, {env.reward_dim})")
+
+
+def init(
+    config: AgentConfig, env: EnvFns, keys: jax.Array, reward_index: jax.Array | None = None
+) -> TrainState:
+    """One TrainState per key, stacked: keys [E] (typed PRNG keys) -> TrainState with leading E.
+
+    reward_index [E, K] int: lane e's intention k learns from env reward channel
+    reward_index[e, k]; default `default_reward_index` (channel k)."""
     parts = build(config, env)
     if keys.ndim != 1:
         raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
-    return jax.jit(over_lanes(config, lambda k: _init_lane(parts, k)))(keys)
+    if reward_index is None:
+        reward_index = default_reward_index(env, keys.shape[0])
+    check_reward_index(env, reward_index, keys.shape[0])
+    lane = lambda xs: _init_lane(parts, *xs)
+    return jax.jit(over_lanes(config, lane))((keys, jnp.asarray(reward_index)))
 
 
 def act_step(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, Any]]:
@@ -324,7 +359,8 @@ def act_step(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, Any]]:
     mu, sigma = mean[intention], std[intention]  # [A]
     a_raw = mu + sigma * jax.random.normal(k_act, mu.shape)  # [A]
     log_b = gaussian_log_prob(mu, sigma, a_raw)  # []
-    env_state, obs, rewards, info = env.step(st.env_state, jnp.clip(a_raw, -1.0, 1.0))
+    env_state, obs, channels, info = env.step(st.env_state, jnp.clip(a_raw, -1.0, 1.0))
+    rewards = channels[st.reward_index]  # [R] -> [K]
     truncated = a.step_in_episode + 1 == env.episode_steps
     replay = rb.add(st.replay, a.obs, a_raw, log_b, intention, rewards, obs, truncated)
     t_rel = a.step_in_episode - h * env.sequence_steps
