@@ -21,7 +21,8 @@ def sequence(n_feet=4, **overrides):
 
 
 def passes(task, rec, rewards=None, creature=None):
-    rewards = np.zeros(T) if rewards is None else rewards
+    # default: a mean intention reward of 0.9 (enough for StandUpright's reward bound)
+    rewards = np.full(T, 0.9) if rewards is None else rewards
     return bool(tasks.success(task, tasks.sequence_stats(rec, rewards), creature))
 
 
@@ -180,6 +181,14 @@ def test_attitude_bound_is_inclusive():
     # exactly 0.4 rad is allowed ("without exceeding ±0.4")
     assert passes("walk_forward", sequence(vx=0.12, roll=0.4, pitch=-0.4))
     assert not passes("walk_forward", sequence(vx=0.12, roll=0.401))
+
+
+def test_stand_upright_also_needs_mean_reward_half():
+    # Level and still, but the robot's own StandUpright reward is low (a collapsed robot whose
+    # legs move): 0.49 per step fails, 0.5 passes (inclusive); 400 · 0.5 = 200 of 400.
+    assert not passes("stand_upright", sequence(), rewards=np.full(T, 0.49))
+    assert passes("stand_upright", sequence(), rewards=np.full(T, 0.5))
+    assert tasks.THRESHOLDS["stand_min_mean_reward"] == 0.5
 
 
 def test_reach_target_uses_mean_reward():

@@ -146,6 +146,69 @@ def write_results(path: pathlib.Path, lanes: Sequence[dict], meta: dict) -> dict
     return results
 
 
+def records_from_rows(rows: Sequence[dict], lane: int) -> list[SequenceRecord]:
+    """A lane's records from ``episodes.jsonl`` rows (``hebijax.train`` writes them)."""
+    return [
+        SequenceRecord(r["episode"], i, s["task"], s["reward"], s["success"], s["metric"])
+        for r in rows
+        if r["lane"] == lane
+        for i, s in enumerate(r["sequences"])
+    ]
+
+
+def apply_stand_reward_bound(
+    records: Sequence[SequenceRecord], sequence_steps: int
+) -> list[SequenceRecord]:
+    """Records scored before ``tasks.THRESHOLDS["stand_min_mean_reward"]`` existed, rescored:
+    a stand passes only if it passed AND earned that mean reward per step (the stored reward is
+    the sequence's accumulated intention reward), which is exactly today's criterion."""
+    from hebijax import tasks
+
+    bound = tasks.THRESHOLDS["stand_min_mean_reward"] * sequence_steps
+    return [
+        dataclasses.replace(r, success=r.success and r.reward >= bound)
+        if tasks.task_spec(r.task, 1).kind == "stand"
+        else r
+        for r in records
+    ]
+
+
+def rescore_run(workdir: pathlib.Path) -> dict:
+    """Rewrite a run's ``results.json`` from its ``episodes.jsonl`` with the stand reward bound
+    (for runs recorded before it); episodes.jsonl is left as recorded."""
+    workdir = pathlib.Path(workdir)
+    cfg = json.loads((workdir / "config.json").read_text())
+    old = json.loads((workdir / "results.json").read_text())
+    rows = [json.loads(x) for x in (workdir / "episodes.jsonl").read_text().splitlines() if x]
+    meta = old["meta"]
+    lane_tasks = meta.get("lane_tasks") or [meta["tasks"]] * len(old["lanes"])
+    steps, window, rate = (
+        cfg["env"]["sequence_steps"],
+        cfg["eval"]["window"],
+        cfg["eval"]["success_rate"],
+    )
+    lanes = [
+        lane_results(apply_stand_reward_bound(records_from_rows(rows, e), steps), t, window, rate)
+        for e, t in enumerate(lane_tasks)
+    ]
+    note = "stand successes re-scored with tasks.THRESHOLDS['stand_min_mean_reward']"
+    return write_results(workdir / "results.json", lanes, meta | {"rescored": note})
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m hebijax.evaluate",
+        description="Re-score runs recorded before the StandUpright reward bound existed.",
+    )
+    parser.add_argument("--rescore", nargs="+", required=True, metavar="RUN_DIR")
+    for run in parser.parse_args(argv).rescore:
+        agg = rescore_run(pathlib.Path(run))["aggregate"]["tasks"]
+        print(run, {t: v["episodes_per_seed"] for t, v in agg.items()})
+    return 0
+
+
 def _mean_if_all(values: Sequence[float | None]) -> float | None:
     if not values or any(v is None for v in values):
         return None
@@ -158,3 +221,7 @@ def _check_protocol_args(window: int, success_rate: float) -> None:
         raise ValueError(f"eval.window={window!r}: must be a positive integer")
     if not 0.0 < success_rate <= 1.0:
         raise ValueError(f"eval.success_rate={success_rate!r}: must be in (0, 1]")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -75,6 +75,11 @@ TASK_SETS: dict[str, tuple[str, ...]] = {
 
 # Success thresholds (paper appendix). `reach_min_mean_reward` is NOT from the paper (it gives no
 # ReachTarget threshold): our assumption, mean reward 0.5 = on average within 25 cm of the target.
+# `stand_min_mean_reward` is NOT from the paper either (it names no StandUpright threshold beyond
+# the attitude bound): our assumption, added after the first GPU runs (docs/results/README.md).
+# Level and truly still alone passed a collapsed Daisy whose legs kept moving (first-sequence
+# returns 20-90 of 400 scored as successes); the paper's measure is the intention reward, so a
+# stand must also earn a mean StandUpright reward of 0.5 per step (r_up + r_still under r_rot).
 THRESHOLDS: dict[str, float] = {
     "walk_min_speed": 0.1,  # m/s mean torso speed along v̂
     "turn_min_yaw_rate": 0.05,  # rad/s mean yaw rate in dir
@@ -82,6 +87,7 @@ THRESHOLDS: dict[str, float] = {
     "stand_max_speed": 0.05,  # m/s mean |v_xy|
     "max_abs_roll_pitch": 0.4,  # rad, |roll| and |pitch| throughout, every task
     "reach_min_mean_reward": 0.5,  # assumption (see above)
+    "stand_min_mean_reward": 0.5,  # assumption (see above)
 }
 
 
@@ -194,7 +200,8 @@ def _criterion(spec: TaskSpec, stats: SequenceStats) -> jax.Array:
     if spec.kind == "lift":
         return stats.mean_foot_height[spec.foot - 1] >= th["lift_min_height"]
     if spec.kind == "stand":
-        return stats.mean_speed <= th["stand_max_speed"]
+        earned = stats.reward_sum / max(stats.num_steps, 1) >= th["stand_min_mean_reward"]
+        return (stats.mean_speed <= th["stand_max_speed"]) & earned
     return stats.reward_sum / max(stats.num_steps, 1) >= th["reach_min_mean_reward"]
 
 

@@ -98,15 +98,6 @@ def episode_rows(new: dict[int, list[evaluate.SequenceRecord]]) -> list[dict]:
     return rows
 
 
-def records_of_lane(rows: list[dict], lane: int) -> list[evaluate.SequenceRecord]:
-    return [
-        evaluate.SequenceRecord(r["episode"], i, s["task"], s["reward"], s["success"], s["metric"])
-        for r in rows
-        if r["lane"] == lane
-        for i, s in enumerate(r["sequences"])
-    ]
-
-
 def chunk_scalars(metrics: dict, new: dict[int, list], num_lanes: int) -> dict[str, float]:
     """Per-lane and per-intention scalars of one chunk (TensorBoard tags)."""
     learner = jax.device_get(metrics["learner"])
@@ -127,7 +118,7 @@ def chunk_scalars(metrics: dict, new: dict[int, list], num_lanes: int) -> dict[s
 def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg, host: dict):
     lanes = [
         evaluate.lane_results(
-            records_of_lane(rows, lane),
+            evaluate.records_from_rows(rows, lane),
             exp.lane_tasks(lane),
             cfg.eval.window,
             cfg.eval.success_rate,
