@@ -235,6 +235,31 @@ def test_reset_resamples_pedestals_target_and_randomisation():
     np.testing.assert_array_equal(plain.model_fields["body_mass"], cr.mjx_model.body_mass)
 
 
+def test_periodic_pedestal_field_follows_the_robot():
+    """A torso carried 12.3 m forward (a paper-speed WalkForward covers 12 m) still stands on
+    pedestals after one step: every tile within ±4 m of it, heights kept, xy moved by whole
+    8 m periods only."""
+    from hebijax.creatures import terrain
+
+    cr = creatures.load("daisy4", "pedestals")
+    cfg = env.EnvConfig(h_max=0.04)
+    state, _, _ = env.reset(cr, cfg, jax.random.key(5))
+    qpos = state.data.qpos.at[cr.spec.root_qpos_adr].add(12.3)
+    state = state.replace(data=state.data.replace(qpos=qpos))
+    new, _, _, _ = jax.jit(functools.partial(env.step, cr, cfg))(state, jnp.zeros(cr.spec.act_dim))
+    ids = np.asarray(cr.spec.pedestal_geom_ids)
+    before = np.asarray(state.model_fields["geom_pos"])[ids]  # [P, 3]
+    after = np.asarray(new.model_fields["geom_pos"])[ids]
+    torso = np.asarray(new.data.xpos[cr.spec.torso_body_id, :2])
+    assert torso[0] > 12.0
+    assert np.all(np.abs(after[:, :2] - torso) <= terrain.PEDESTAL_PERIOD / 2 + 1e-4)
+    np.testing.assert_array_equal(after[:, 2], before[:, 2])
+    periods = (after[:, :2] - before[:, :2]) / terrain.PEDESTAL_PERIOD
+    np.testing.assert_allclose(periods, np.round(periods), atol=1e-5)
+    assert set(np.round(periods[:, 0]).astype(int)) == {1, 2}  # x moved by 8 or 16 m
+    np.testing.assert_array_equal(periods[:, 1], 0.0)  # no sideways motion
+
+
 def _parity_inputs(cr, seconds=1.0):
     """Two starts (airborne 6 m up; standing) and a smooth torque schedule [S, A]."""
     m, spec = cr.mj_model, cr.spec

@@ -55,7 +55,7 @@ def test_rollout_is_deterministic_mean_policy_of_the_lane(restored):
     q1, _, _, _ = map(np.asarray, fn(p1, jax.random.key(0)))
     nq = exp.creature.mj_model.nq
     assert q0.shape == (STEPS, nq) and r0.shape == (STEPS,) and np.all(np.isfinite(r0))
-    assert geom_pos.shape == exp.creature.mj_model.geom_pos.shape
+    assert geom_pos.shape == (q0.shape[0], *exp.creature.mj_model.geom_pos.shape)
     # The tiny env has no sensor noise or randomisation, so the reset key changes nothing and a
     # deterministic (mean) policy gives the same trajectory; a sampled action would not.
     np.testing.assert_array_equal(q0, q0_other_key)
@@ -114,7 +114,7 @@ def test_cli_errors_are_one_line(tiny_run, tmp_path, capsys):
     err = _one_line_error(capsys)
     assert "'walk_forward'" in err and "('stand_upright',)" in err
     assert render.main([*base, "--task", TASK, "--lane", "2"]) == 2
-    assert "lanes 0..1" in _one_line_error(capsys)
+    assert "learn 'stand_upright' are [0, 1]" in _one_line_error(capsys)
     assert render.main([*base, "--task", TASK, "--steps", "0"]) == 2
     assert "--steps=0" in _one_line_error(capsys)
     assert render.main([*base, "--task", TASK, "--width", "161"]) == 2
@@ -160,3 +160,12 @@ def test_still_mode_still_works(tmp_path, capsys):
     assert render.main(["--creature", "nope", "--out", str(out)]) == 2
     err = _one_line_error(capsys)
     assert "'nope'" in err and "daisy4" in err
+
+
+def test_lanes_of_task_for_shared_and_per_lane_runs():
+    shared = {"tasks": "stand_upright,walk_forward", "num_seeds": 2}
+    assert render.lanes_of_task(shared, "walk_forward") == [0, 1]
+    per_lane = shared | {"task_per_lane": True}
+    assert render.lanes_of_task(per_lane, "stand_upright") == [0, 1]
+    assert render.lanes_of_task(per_lane, "walk_forward") == [2, 3]
+    assert render.lanes_of_task(per_lane, "turn_left") == []

@@ -99,6 +99,23 @@ def test_raised_pedestal_supports_a_foot(daisy6_pedestals):
     assert len(dists) == 6 and np.allclose(dists, -0.001, atol=1e-4)
 
 
+def test_wrap_pedestal_xy_hand_values():
+    base = jnp.array([[-3.75, 0.25], [3.75, -3.75]])
+    # robot (5, 0): tile 0 x: -3.75 + 8 round(8.75 / 8 = 1.09) = 4.25; y: round(-0.03) = 0.
+    # tile 1 x: round(1.25 / 8 = 0.16) = 0 -> 3.75 (1.25 m away already).
+    np.testing.assert_allclose(
+        tr.wrap_pedestal_xy(base, jnp.array([5.0, 0.0])), [[4.25, 0.25], [3.75, -3.75]]
+    )
+    # robot (-12.3, 9): tile 0 x: round(-8.55 / 8 = -1.07) = -1 -> -11.75;
+    #   y: round(8.75 / 8 = 1.09) = 1 -> 8.25
+    # tile 1 x: round(-16.05 / 8 = -2.01) = -2 -> -12.25; y: round(12.75 / 8 = 1.59) = 2 -> 12.25
+    np.testing.assert_allclose(
+        tr.wrap_pedestal_xy(base, jnp.array([-12.3, 9.0])), [[-11.75, 8.25], [-12.25, 12.25]]
+    )
+    np.testing.assert_allclose(tr.wrap_pedestal_xy(base, jnp.zeros(2)), base)  # the start
+    assert tr.PEDESTAL_PERIOD == 8.0
+
+
 def test_bad_inputs():
     flat = creatures.load("daisy4")
     with pytest.raises(ValueError, match="not 'pedestals'"):

@@ -369,7 +369,11 @@ def step(creature, config: EnvConfig, state: EnvState, action):
     a_state = act.thermal_slow_step(params, a_state, config.control_dt)
     data = _refresh(model, data)
     key, k_noise = jax.random.split(state.key)
-    state = state.replace(data=data, actuator=a_state, key=key, t=state.t + 1)
+    fields = state.model_fields
+    if spec.terrain == "pedestals":  # the periodic field follows the robot (creatures.terrain)
+        robot_xy = data.xpos[spec.torso_body_id, :2]
+        fields = fields | {"geom_pos": terrain.follow_robot(fields["geom_pos"], spec, robot_xy)}
+    state = state.replace(data=data, actuator=a_state, key=key, t=state.t + 1, model_fields=fields)
     est, readings, _ = _sense(creature, config, model, state, k_noise)
     state = state.replace(
         history=sensors.push_history(state.history, est),

@@ -202,7 +202,8 @@ def lane_policy(state, lane: int):
 
 def rollout_fn(exp, task: str, steps: int, lane: int = 0):
     """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
-    task, geom_pos [G, 3] of the episode's terrain, target [2] world-frame ReachTarget target):
+    task, geom_pos [T, G, 3] of the terrain after each step (the periodic pedestal field follows
+    the robot), target [2] world-frame ReachTarget target):
     the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan).
     `lane` picks the intention order (a task-per-lane run has one intention per lane)."""
     import jax
@@ -222,10 +223,13 @@ def rollout_fn(exp, task: str, steps: int, lane: int = 0):
             mean, _ = nets.policy_apply(params, obs)  # [K, A]
             action = jnp.clip(mean[k], -1.0, 1.0)  # [A]
             env_state, obs, rewards, _ = exp.env_fns.step(env_state, action)
-            return (env_state, obs), (env_state.data.qpos, rewards[channel])
+            out = (env_state.data.qpos, rewards[channel], env_state.model_fields["geom_pos"])
+            return (env_state, obs), out
 
-        (last, _), (qpos, reward) = jax.lax.scan(body, (env_state, obs), None, length=steps)
-        return qpos, reward, last.model_fields["geom_pos"], last.target
+        (last, _), (qpos, reward, geom_pos) = jax.lax.scan(
+            body, (env_state, obs), None, length=steps
+        )
+        return qpos, reward, geom_pos, last.target
 
     return jax.jit(run)
 
@@ -265,7 +269,7 @@ def render_rollout(exp, traj: dict, width: int = 320, height: int = 240):
 
     spec = exp.creature.spec
     m = mujoco.MjModel.from_xml_string(creatures.build_xml(spec.name, spec.terrain))
-    m.geom_pos[:] = traj["geom_pos"]
+    m.geom_pos[:] = traj["geom_pos"][0]
     m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)
     d = mujoco.MjData(m)
@@ -275,6 +279,7 @@ def render_rollout(exp, traj: dict, width: int = 320, height: int = 240):
     frames = np.zeros((len(traj["qpos"]), height, width, 3), np.uint8)
     with mujoco.Renderer(m, height=height, width=width) as renderer:
         for t, q in enumerate(traj["qpos"]):
+            m.geom_pos[:] = traj["geom_pos"][t]
             d.qpos[:] = q
             mujoco.mj_forward(m, d)
             renderer.update_scene(d, camera=cam)

@@ -2,9 +2,17 @@
 
 The pedestal heights change only `mjx.Model.geom_pos[:, 2]` of the pedestal boxes (their tops sit
 at the sampled height h ∈ U(0, h_max), paper appendix "Uneven Terrain"); shapes, sizes and the
-compiled program stay the same, so a jitted reset never recompiles. To see the same heights in
-CPU MuJoCo (rendering, checks), copy `geom_pos` into an `MjModel`; the pedestal terrain disables
-MuJoCo's midphase so that moved static geoms are collided correctly.
+compiled program stay the same, so a jitted reset never recompiles.
+
+The field is periodic: the 16 x 16 tiles (8 m) repeat every `PEDESTAL_PERIOD` in x and y, and
+after every control step each tile is placed at the copy nearest the robot
+(`wrap_pedestal_xy`, a change of `geom_pos[:, :2]` only). So a robot never leaves the pedestals,
+however far it walks (a paper-speed WalkForward covers 12 m in 20 s), with no extra
+pedestals; a tile jumps only when it is `PEDESTAL_PERIOD / 2` = 4 m from the torso, far out of
+reach. The flat start pad recurs with the same period (a 1.5 m square every 8 m).
+
+To see the same terrain in CPU MuJoCo (rendering, checks), copy `geom_pos` into an `MjModel`; the
+pedestal terrain disables MuJoCo's midphase so that moved static geoms are collided correctly.
 
 Collision bits: the floor has contype 1, the pedestals contype 2 (both conaffinity 0); robot
 collision geoms (feet, marked limbs, torso box) have conaffinity 3, so they touch both and never
@@ -30,6 +38,7 @@ PEDESTAL_PITCH = 0.5  # m, tile size of the grid [E]
 PEDESTAL_GRID = 16  # tiles per side: the field covers ±4 m around the start [E]
 PEDESTAL_CLEAR = 0.75  # m; tiles centred within ±0.75 m are left out: a flat ±1 m start pad [E]
 PEDESTAL_HALF_HEIGHT = 0.25  # m; tops at h, bottoms at h − 0.5 (below the floor) [E]
+PEDESTAL_PERIOD = PEDESTAL_GRID * PEDESTAL_PITCH  # m, the field repeats every 8 m [D]
 # MJX broadphase: at most this many candidate pairs per geom-type group (6 feet × 4 tiles) [E].
 MAX_GEOM_PAIRS = 24
 # ... and at most this many contacts in all (the deepest are kept), so the solver stays small [E].
@@ -120,6 +129,20 @@ def pedestal_geom_ids(m: mujoco.MjModel) -> tuple[int, ...]:
 def sample_pedestal_heights(key: jax.Array, num: int, h_max: float) -> jax.Array:
     """Heights h ~ U(0, h_max) per pedestal (paper appendix): [P]."""
     return jax.random.uniform(key, (num,), minval=0.0, maxval=h_max)
+
+
+def wrap_pedestal_xy(base_xy: jax.Array, robot_xy: jax.Array, period: float = PEDESTAL_PERIOD):
+    """Centres [P, 2] of the periodic field's copies nearest the robot: base + period ·
+    round((robot − base) / period), so every tile is within ±period/2 of robot_xy [2] per axis."""
+    return base_xy + period * jnp.round((robot_xy - base_xy) / period)
+
+
+def follow_robot(geom_pos: jax.Array, spec, robot_xy: jax.Array) -> jax.Array:
+    """geom_pos [G, 3] with the pedestal tiles moved to their copies nearest robot_xy [2]
+    (heights kept); the base centres are the compiled model's (`pedestal_centers`)."""
+    ids = np.asarray(spec.pedestal_geom_ids, dtype=np.int32)
+    base = jnp.asarray(pedestal_centers(), geom_pos.dtype)  # [P, 2]
+    return geom_pos.at[ids, :2].set(wrap_pedestal_xy(base, robot_xy))
 
 
 def apply_pedestal_heights(mjx_model: mjx.Model, spec, heights: jax.Array) -> mjx.Model:
