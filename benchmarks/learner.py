@@ -11,6 +11,11 @@ Usage:
     python benchmarks/learner.py --lanes 1,8 --tiny --no-write # quick smoke run
 Prints a table and (unless --no-write) appends a dated section to benchmarks/RESULTS.md with the
 device kind, the jax/flax/optax versions and the exact command.
+
+FLOP/s: XLA's own count of one update (`cost_analysis()["flops"]` of the compiled, un-looped
+vmapped update) divided by the measured time per update, against the card's matmul rate measured
+in the same run (a chain of square float32 matmuls, n = --matmul-n, at the default precision
+that the learner uses, and at "highest"). On GPUs the default float32 precision may use TF32.
 """
 
 import argparse
@@ -78,8 +83,39 @@ def make_updates(config: agent.AgentConfig, env: EnvFns, num_updates: int):
     return jax.jit(run, donate_argnums=0)
 
 
+def update_flops(config: agent.AgentConfig, env: EnvFns, state: agent.TrainState) -> float:
+    """XLA's FLOP count of ONE vmapped update of all lanes (no loop: nothing under-counted)."""
+    parts = agent.build(config, env)
+    one = jax.jit(jax.vmap(lambda x: agent.learner_update(parts, x)[0]))
+    cost = one.lower(state).compile().cost_analysis()
+    cost = cost[0] if isinstance(cost, list | tuple) else cost
+    return float(cost.get("flops", float("nan"))) if cost else float("nan")
+
+
+def matmul_rate(n: int, precision: str, chain: int = 8, reps: int = 3) -> float:
+    """Measured FLOP/s of `chain` dependent [n, n] x [n, n] float32 matmuls at `precision`."""
+
+    @jax.jit
+    def run(a, b):
+        def body(_, x):
+            return jnp.tanh(jnp.matmul(x, b, precision=precision))  # tanh: keeps values bounded
+
+        return jax.lax.fori_loop(0, chain, body, a)
+
+    a = jax.random.normal(jax.random.key(0), (n, n), jnp.float32) / np.sqrt(n)
+    b = jax.random.normal(jax.random.key(1), (n, n), jnp.float32) / np.sqrt(n)
+    jax.block_until_ready(run(a, b))
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        jax.block_until_ready(run(a, b))
+        times.append(time.perf_counter() - t0)
+    return 2.0 * n**3 * chain / float(np.median(times))
+
+
 def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str, float]:
     state = filled_state(config, env, lanes)
+    flops = update_flops(config, env, state)
     run = make_updates(config, env, num_updates)
     t0 = time.perf_counter()
     state = jax.block_until_ready(run(state))
@@ -96,21 +132,30 @@ def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str
         "update_ms": 1e3 * per_update,
         "per_lane_ms": 1e3 * per_update / lanes,
         "lane_updates_per_s": lanes / per_update,
+        "gflop_per_update": flops / 1e9,
+        "tflops": flops / per_update / 1e12,
     }
 
 
-def table(rows: list[dict[str, float]]) -> str:
-    head = "| E lanes | ms / update (all lanes) | ms / lane-update | lane-updates / s | compile s |"
-    lines = [head, "|---:|---:|---:|---:|---:|"]
+def table(rows: list[dict[str, float]], peak: dict[str, float] | None = None) -> str:
+    head = (
+        "| E lanes | ms / update (all lanes) | ms / lane-update | lane-updates / s | compile s "
+        "| GFLOP / update (XLA) | achieved TFLOP/s | % of matmul rate (default / highest) |"
+    )
+    lines = [head, "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
+        pct = "n/a"
+        if peak:
+            pct = " / ".join(f"{100 * r['tflops'] * 1e12 / peak[k]:.1f}" for k in peak)
         lines.append(
             f"| {r['lanes']} | {r['update_ms']:.2f} | {r['per_lane_ms']:.3f} | "
-            f"{r['lane_updates_per_s']:.1f} | {r['compile_s']:.1f} |"
+            f"{r['lane_updates_per_s']:.1f} | {r['compile_s']:.1f} | "
+            f"{r['gflop_per_update']:.3g} | {r['tflops']:.3g} | {pct} |"
         )
     return "\n".join(lines)
 
 
-def section(args, config, rows) -> str:
+def section(args, config, rows, peak) -> str:
     import flax
     import optax
 
@@ -133,7 +178,10 @@ def section(args, config, rows) -> str:
         f"- Sizes: {sizes}\n"
         f"- Timing: median of {args.reps} runs of {args.updates} updates in one jitted fori_loop, "
         f"after a compile run\n"
-        f"- Command: `{cmd}`\n\n{table(rows)}\n"
+        f"- Matmul rate measured in this run ([{args.matmul_n}]^2 float32, chained): "
+        + ", ".join(f"{k} {v / 1e12:.3g} TFLOP/s" for k, v in peak.items())
+        + "\n"
+        f"- Command: `{cmd}`\n\n{table(rows, peak)}\n"
     )
 
 
@@ -147,6 +195,7 @@ def parse(argv=None):
     p.add_argument("--updates", type=int, default=10, help="updates per timed run")
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--tiny", action="store_true", help="32-unit networks (smoke test)")
+    p.add_argument("--matmul-n", type=int, default=4096, help="size of the reference matmuls")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     return p.parse_args(argv)
 
@@ -163,7 +212,8 @@ def main(argv=None) -> None:
     for e in lanes:
         rows.append(time_lanes(config, env, e, args.updates, args.reps))
         print(table(rows[-1:]).splitlines()[-1], flush=True)
-    text = section(args, config, rows)
+    peak = {k: matmul_rate(args.matmul_n, k) for k in ("default", "highest")}
+    text = section(args, config, rows, peak)
     print(text)
     if not args.no_write:
         if not RESULTS.exists():
