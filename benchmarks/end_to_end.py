@@ -158,9 +158,9 @@ def full_table_estimate(results: list[dict], seeds: int = 3) -> str:
         f"{'' if 'florence' in rate else ' (florence not measured: daisy4 rate used)'} "
         "robot-s per wall-s; assumed: daisy6, dog and daisy3 run at daisy4's rate, flori and "
         "flori_arms at florence's, and the rate per lane does not depend on the task",
-        f"- one device running {largest} lanes at a time, kept full (needs lanes of different "
-        "cells in one program, i.e. per-lane tasks; today one run is one cell x seeds): "
-        f"{packed_h:,.1f} h wall",
+        f"- one device running {largest} lanes at a time, kept full (lanes of different cells "
+        "of one creature share a program with config.task_per_lane; different creatures need "
+        f"separate programs, so this is a lower bound): {packed_h:,.1f} h wall",
         f"- every lane on its own share of enough devices: the longest lane, {longest[0]} "
         f"{longest[1]}, takes {wall_lane_s[longest] / 3600:,.1f} h wall",
     ]
