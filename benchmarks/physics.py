@@ -14,6 +14,10 @@ For each creature and batch B, on whatever device JAX has:
 Compile time (trace+lower, XLA compile) is reported apart from run time (median of --reps calls,
 each blocked with block_until_ready).
 
+Variants (speed experiments; each row then differs from the shipped model, and the section says
+how): `--opt iterations=2 --opt ls_iterations=4` sets `MjModel.opt` fields before `mjx.put_model`;
+`--substeps 5` runs 5 physics steps of 5 ms per 25 ms control step instead of 10 of 2.5 ms.
+
 Usage:
     python benchmarks/physics.py --creatures daisy4,florence --batch 1,8,64,512,4096 --steps 100
     python benchmarks/physics.py --creatures daisy4 --batch 1,4 --steps 10 --reps 1   # CPU smoke
@@ -40,6 +44,10 @@ def parse(argv=None):
     p.add_argument("--reps", type=int, default=3, help="timed calls (median)")
     p.add_argument("--mjc-steps", type=int, default=20000, help="physics steps of the C baseline")
     p.add_argument("--skip-raw", action="store_true", help="skip the raw mjx.step rows")
+    p.add_argument(
+        "--opt", action="append", default=[], metavar="FIELD=VALUE", help="MjModel.opt override"
+    )
+    p.add_argument("--substeps", type=int, default=None, help="physics steps per control step")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     return p.parse_args(argv)
 
@@ -92,12 +100,41 @@ def timed(fn, args_fn, reps: int) -> tuple[float, float, float]:
     return lower_s, compile_s, sorted(times)[len(times) // 2]
 
 
+def env_config(args):
+    from hebijax import env as henv
+
+    config = henv.EnvConfig()
+    return config if args.substeps is None else henv.EnvConfig(n_substeps=args.substeps)
+
+
+def variant(creature, args):
+    """The creature with --opt fields and the --substeps time step applied (a private model)."""
+    import dataclasses
+
+    import mujoco
+    from mujoco import mjx
+
+    from hebijax import creatures
+
+    if not args.opt and args.substeps is None:
+        return creature
+    m = mujoco.MjModel.from_xml_string(creatures.build_xml(creature.spec.name))
+    for item in args.opt:
+        field, _, value = item.partition("=")
+        if not hasattr(m.opt, field):
+            raise SystemExit(f"--opt {item!r}: MjModel.opt has no field {field!r}")
+        setattr(m.opt, field, type(getattr(m.opt, field))(float(value)))
+    if args.substeps is not None:
+        m.opt.timestep = env_config(args).control_dt / args.substeps
+    return dataclasses.replace(creature, mj_model=m, mjx_model=mjx.put_model(m))
+
+
 def bench_env(creature, b: int, args) -> list:
     import jax
 
     from hebijax import env as henv
 
-    config = henv.EnvConfig()
+    config = env_config(args)
     keys = jax.random.split(jax.random.key(0), b)
     reset = jax.jit(jax.vmap(lambda k: henv.reset(creature, config, k)[0]))
     states = jax.block_until_ready(reset(keys))
@@ -122,9 +159,7 @@ def bench_raw(creature, b: int, args, impl: str) -> list:
     import jax.numpy as jnp
     from mujoco import mjx
 
-    from hebijax import env as henv
-
-    n_sub = henv.EnvConfig().n_substeps
+    n_sub = env_config(args).n_substeps
     name, label = creature.spec.name, f"raw mjx.step ({impl})"
     try:
         if impl == "warp":
@@ -176,7 +211,7 @@ def main(argv=None) -> None:
         from hebijax import creatures
     rows = []
     for name in [c.strip() for c in args.creatures.split(",") if c.strip()]:
-        creature = creatures.load(name)
+        creature = variant(creatures.load(name), args)
         rows.append(bench_mujoco_c(creature, args.mjc_steps))
         print(common.markdown_table(HEADERS, rows[-1:]).splitlines()[-1], flush=True)
         for b in args.batch:
@@ -186,11 +221,15 @@ def main(argv=None) -> None:
             for row in runs:
                 rows.append(row)
                 print(common.markdown_table(HEADERS, [row]).splitlines()[-1], flush=True)
+    n_sub = env_config(args).n_substeps
+    changed = ", ".join([*args.opt, *([f"substeps={n_sub}"] if args.substeps else [])])
     body = (
-        f"T = {args.steps} control steps per timed call (x n_substeps = 10 physics steps each), "
+        (f"VARIANT (not the shipped model): {changed}.\n\n" if changed else "")
+        + f"T = {args.steps} control steps per timed call (x n_substeps = {n_sub} physics steps "
+        "each), "
         f"median of {args.reps} calls after an AOT compile; random actions uniform in "
         "[δmin, δmax]; raw mjx.step rows: ctrl 0, no actuator model. Physics steps/s of the env "
-        "rows = env steps/s x 10.\n\n" + common.markdown_table(HEADERS, rows)
+        f"rows = env steps/s x {n_sub}.\n\n" + common.markdown_table(HEADERS, rows)
     )
     if args.no_write:
         print(body)
