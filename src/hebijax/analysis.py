@@ -112,8 +112,20 @@ def pick_rollout(runs: list[report.Run], task: str | None = None) -> tuple[repor
     )
 
 
-def video_path(run: report.Run, task: str, lane: int = 0) -> pathlib.Path:
-    """Where a run's rollout video goes: <run>/videos/<task>_lane<lane>.mp4."""
+def first_lane(run: report.Run, task: str) -> int:
+    """The first lane of the run that learns `task` (a task-per-lane run keeps each task's seeds
+    in their own lanes); ValueError if none does."""
+    from hebijax import render
+
+    lanes = render.lanes_of_task(run.config, task)
+    if not lanes:
+        raise ValueError(f"task={task!r}: not a task of {run.path.name}; its tasks: {run.tasks}")
+    return lanes[0]
+
+
+def video_path(run: report.Run, task: str, lane: int | None = None) -> pathlib.Path:
+    """Where a run's rollout video goes: <run>/videos/<task>_lane<lane>.mp4 (None: first_lane)."""
+    lane = first_lane(run, task) if lane is None else lane
     return run.path / "videos" / f"{task}_lane{lane}.mp4"
 
 
