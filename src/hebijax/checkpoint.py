@@ -4,6 +4,13 @@ A checkpoint holds every lane's `TrainState` (parameters, optimiser states, targ
 scheduler, env states, actor carry, raw RNG key data) plus a JSON item of host counters. orbax
 writes into ``<step>.orbax-checkpoint-tmp`` and renames it atomically when complete, so a process
 killed mid-save leaves the previous checkpoint as the latest restorable one.
+
+Several processes (hosts): every process constructs the `Checkpointer` and calls `save` and
+`restore` at the same steps (orbax synchronises them; process 0 writes the metadata and the JSON
+item, each process writes its own lanes' shards), so the directory must be on a filesystem every
+host sees. Arrays that span processes cannot go through host numpy: restore them by passing an
+abstract state whose leaves carry their shardings (`hebijax.sharding.abstract_sharded`); each
+process then reads only its own shards.
 """
 
 from __future__ import annotations
@@ -50,6 +57,78 @@ def _from_items(items: dict, abstract_state):
     return jax.jit(rebuild)(host)
 
 
+def _host_restore_items(abstract_state) -> dict:
+    """Restore targets that read into host numpy whatever topology wrote the checkpoint (a bare
+    ShapeDtypeStruct takes the saved sharding, which orbax refuses when the devices differ, e.g.
+    a run of 4 devices read on 1). `np.empty` only reserves pages; orbax allocates the result.
+    Typed keys (tiny) go to this process's first device."""
+    device = jax.sharding.SingleDeviceSharding(jax.local_devices()[0])
+
+    def target(leaf):
+        if jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key):
+            return jax.ShapeDtypeStruct(leaf.shape, leaf.dtype, sharding=device)
+        return np.empty(leaf.shape, leaf.dtype)
+
+    return {k: target(v) for k, v in _to_items(abstract_state).items()}
+
+
+def _check_restored(items: dict, targets: dict) -> None:
+    """orbax checks shapes of arrays restored into shardings, not of numpy ones: check them."""
+    for k, want in targets.items():
+        got = items[k]
+        if (got.shape, got.dtype) != (want.shape, want.dtype):
+            raise ValueError(
+                f"checkpoint leaf {k} has shape {got.shape} and dtype {got.dtype}; the target "
+                f"state wants {want.shape} {want.dtype}"
+            )
+
+
+def _sharded_restore_items(abstract_state) -> dict:
+    """Restore targets with the abstract leaves' own shardings."""
+    return {
+        k: jax.ShapeDtypeStruct(v.shape, v.dtype, sharding=v.sharding)
+        for k, v in _to_items(abstract_state).items()
+    }
+
+
+def _from_sharded_items(items: dict, abstract_state):
+    """Rebuild the state from restored global arrays, keeping each leaf's sharding (no host copy:
+    on several processes each one holds only its own shards)."""
+    leaves, treedef = jax.tree.flatten(abstract_state)
+    full = []
+    for i, leaf in enumerate(leaves):
+        is_key = jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key)
+        if leaf.size == 0:
+            raw = jax.eval_shape(jax.random.key_data, leaf) if is_key else leaf
+            zeros = jax.jit(lambda r=raw: jnp.zeros(r.shape, r.dtype), out_shardings=leaf.sharding)
+            x = zeros()
+        else:
+            x = items[f"{i:05d}"]
+        if is_key and not jnp.issubdtype(x.dtype, jax.dtypes.prng_key):
+            x = jax.random.wrap_key_data(x, impl=jax.random.key_impl(leaf))
+        if x.sharding != leaf.sharding:  # e.g. a key on a 1-device mesh: a SingleDeviceSharding
+            x = jax.device_put(x, leaf.sharding)
+        full.append(x)
+    return jax.tree.unflatten(treedef, full)
+
+
+def _is_sharded_target(abstract_state) -> bool:
+    """True if every leaf carries a sharding (restore in place), False if none does (host path)."""
+    shardings = [getattr(x, "sharding", None) for x in jax.tree.leaves(abstract_state)]
+    given = sum(s is not None for s in shardings)
+    if 0 < given < len(shardings):
+        raise ValueError(
+            f"restore target: {given} of {len(shardings)} leaves carry a sharding; give every "
+            "leaf one (hebijax.sharding.abstract_sharded) or none"
+        )
+    if given == 0 and jax.process_count() > 1:
+        raise ValueError(
+            f"restore target without shardings on {jax.process_count()} processes: pass "
+            "hebijax.sharding.abstract_sharded(abstract_state, mesh)"
+        )
+    return given > 0
+
+
 class Checkpointer:
     def __init__(self, directory: pathlib.Path, keep: int):
         if keep < 1:
@@ -74,13 +153,26 @@ class Checkpointer:
         return saved
 
     def restore(self, abstract_state, step: int | None = None):
-        """(state, host) of `step` (default: latest) into the shapes of `abstract_state`."""
+        """(state, host) of `step` (default: latest) into the shapes of `abstract_state`.
+
+        Leaves without shardings (`jax.eval_shape` output; one process only): the state is
+        rebuilt from host copies by one jitted function, placed as a fresh state would be.
+        Leaves that all carry shardings (`sharding.abstract_sharded`; required on several
+        processes): each array is restored straight into its sharding, every process reading
+        its own shards."""
         step = self.latest_step() if step is None else step
-        abstract_items = _to_items(abstract_state)
+        sharded = _is_sharded_target(abstract_state)
+        if sharded:
+            abstract_items = _sharded_restore_items(abstract_state)
+        else:
+            abstract_items = _host_restore_items(abstract_state)
         args = ocp.args.Composite(
             state=ocp.args.StandardRestore(abstract_items), host=ocp.args.JsonRestore()
         )
         restored = self._manager.restore(step, args=args)
+        if sharded:
+            return _from_sharded_items(restored.state, abstract_state), restored.host
+        _check_restored(restored.state, abstract_items)
         return _from_items(restored.state, abstract_state), restored.host
 
     def close(self) -> None:

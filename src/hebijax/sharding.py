@@ -13,14 +13,20 @@ episode resets and learner-update counts are decided locally. There is no collec
 psum, no all-gather): the compiled program has no cross-device traffic, so throughput scales with
 the number of devices as long as each device has lanes to run.
 
-Lane i of a sharded run equals lane i of an unsharded run from the same keys: bitwise with
-`lane_batching="map"`; with `"vmap"` XLA may vectorise E/D lanes differently from E lanes, which can
-change the last bit (see `agent.over_lanes`).
+Lane i of a sharded run is lane i of an unsharded run from the same keys, to float rounding:
+bitwise on the toy pendulum with `lane_batching="map"` (tests/test_sharding.py); with the MJX
+robot env, a 4-lane tiny daisy4 run on 4 CPU devices differs from the same run on 1 device from
+the first episode (relative ~1e-7, growing to ~2e-4 after 4 episodes, also with "map": XLA
+compiles the per-device program differently for different device counts), so
+tests/test_multihost.py compares several processes against one process with the same devices.
 
 Several hosts: call `maybe_initialize_distributed()` first thing in the process (before any other
 JAX call). It is opt-in and does nothing unless the environment asks for it (see its docstring).
 `make_mesh()` then spans every device of every host; `init_sharded`/`shard_state` place each lane
-on its device, and `to_host` gathers chunk outputs for host-side logging.
+on its device, `abstract_sharded` gives the restore target with which every process reads only its
+own lanes of a checkpoint (`hebijax.checkpoint`), and `to_host` gathers chunk outputs for host-side
+logging (every process must call it: it is a collective). `python -m hebijax.train` does all of
+this; only process 0 writes files.
 """
 
 from __future__ import annotations
@@ -117,6 +123,9 @@ def _num_lanes(tree: Any) -> int:
 def _place(x: Any, sharding: NamedSharding) -> jax.Array:
     if sharding.is_fully_addressable:
         return jax.device_put(x, sharding)
+    if isinstance(x, jax.Array) and not x.is_fully_addressable:
+        # Already global (e.g. restored straight into its shards): move no data through hosts.
+        return x if x.sharding == sharding else jax.device_put(x, sharding)
     # Several hosts: every process holds the same global value and keeps only its own lanes.
     host = np.asarray(x)
     return jax.make_array_from_callback(host.shape, sharding, lambda index: host[index])
@@ -237,11 +246,18 @@ def maybe_initialize_distributed(
         (0 <= i < P) in every process; or
       - by cluster auto-detection: HEBIJAX_DISTRIBUTED=1, and JAX finds the settings itself
         (SLURM, Open MPI, Kubernetes, TPU pods; see jax.distributed.initialize).
-    With none of these set (a single host) it returns False. Call it before any other JAX call.
+    With none of these set (a single host) it returns False. Call it before any other JAX call;
+    a second call in an initialised process (e.g. `hebijax.train.cli` run twice) returns True
+    without initialising again.
     `env` defaults to os.environ; `initialize` to jax.distributed.initialize (tests replace it).
     """
     env = os.environ if env is None else env
-    initialize = jax.distributed.initialize if initialize is None else initialize
+    if initialize is None:
+
+        def initialize(**kwargs):
+            if not jax.distributed.is_initialized():
+                jax.distributed.initialize(**kwargs)
+
     explicit = [v for v in (COORDINATOR_VAR, NUM_PROCESSES_VAR, PROCESS_ID_VAR) if env.get(v)]
     flag = env.get(DISTRIBUTED_FLAG, "")
     if flag not in ("", "0", "1"):

@@ -10,10 +10,18 @@ paper's protocol per lane and over seeds), ``report.md`` with PNG curves, and ``
 (orbax, atomic, last k kept). A DIR with a checkpoint is resumed; SIGINT/SIGTERM finish the chunk
 in flight, write a checkpoint and exit cleanly. Resume is exact: chunk i's key is a pure function
 of (seed, i) and the checkpoint holds the whole state.
+
+Several processes (hosts): with JAX_COORDINATOR_ADDRESS, JAX_NUM_PROCESSES and JAX_PROCESS_ID (or
+HEBIJAX_DISTRIBUTED=1 on a cluster JAX detects) every process runs the same command; the lanes are
+split over the devices of all of them (`hebijax.sharding`). Every process runs every chunk and
+takes part in each checkpoint save and restore; only process 0 writes the files above and shows
+progress. DIR must be on a filesystem all processes share. A SIGINT/SIGTERM to any process stops
+all of them after the same chunk.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import pathlib
@@ -25,7 +33,7 @@ from collections.abc import Sequence
 import jax
 import numpy as np
 
-from hebijax import configs, evaluate
+from hebijax import configs, evaluate, sharding
 from hebijax.checkpoint import Checkpointer
 from hebijax.config import ConfigError, apply_overrides, load_experiment, split_cli
 from hebijax.experiment import Experiment, build, sequence_records
@@ -50,13 +58,79 @@ class StopRequested:
         signal.signal(signal.SIGINT, self)
         signal.signal(signal.SIGTERM, self)
 
+    def agreed(self, point: str) -> str | None:
+        """The stop every process acts on: the signal of the first process that got one.
 
-def prepare_workdir(workdir: pathlib.Path, cfg) -> None:
+        One process: its own flag. Several: a collective that every process calls at the same
+        `point` (a unique name), so all stop after the same chunk and none waits alone in a
+        checkpoint save."""
+        if jax.process_count() == 1:
+            return self.signal
+        from jax.experimental import multihost_utils
+
+        barrier(f"stop-vote:{point}")
+        mine = np.int32(0 if self.signal is None else signal.Signals[self.signal].value)
+        every = np.asarray(multihost_utils.process_allgather(mine)).reshape(-1)
+        got = [int(v) for v in every if v]
+        return signal.Signals(got[0]).name if got else None
+
+
+def is_primary() -> bool:
+    """Process 0 writes files and shows progress; every process computes."""
+    return jax.process_index() == 0
+
+
+# Processes may reach a point minutes apart (one compiles or writes logs longer), but a collective
+# waits for the others only briefly (gloo on CPU: 30 s, then "Gloo context initialization failed:
+# DEADLINE_EXCEEDED"). So every collective of the host loop is preceded by this barrier of the
+# coordination service, which waits as long as BARRIER_TIMEOUT_S.
+BARRIER_TIMEOUT_S = 3600
+
+
+def barrier(name: str) -> None:
+    """Wait until every process reaches `name` (unique per run); a no-op on one process."""
+    if jax.process_count() == 1:
+        return
+    import orbax.checkpoint as ocp
+
+    ocp.multihost.get_barrier_sync_fn()(
+        key=f"hebijax.train:{name}", timeout_ms=BARRIER_TIMEOUT_S * 1000
+    )
+
+
+def gather_to_host(tree, point: str):
+    """Every lane of `tree` on this host (`sharding.to_host`); several processes: after their
+    chunks finish and all reach `point`, since the gather is a collective."""
+    if jax.process_count() > 1:
+        jax.block_until_ready(tree)
+        barrier(f"gather:{point}")
+    return sharding.to_host(tree)
+
+
+def process_local_creature(creature):
+    """The creature with its MJX model on this process's first device.
+
+    `mjx.put_model` places the model on `jax.devices()[0]`, which on every process is process 0's
+    device: a constant that the jitted programs of other processes cannot close over ("Closing
+    over jax.Array that spans non-addressable devices"). One process: unchanged."""
+    if jax.process_count() == 1:
+        return creature
+    leaves = [x for x in jax.tree.leaves(creature.mjx_model) if isinstance(x, jax.Array)]
+    if all(x.is_fully_addressable for x in leaves):
+        return creature
+    from mujoco import mjx
+
+    model = mjx.put_model(creature.mj_model, device=jax.local_devices()[0])
+    return dataclasses.replace(creature, mjx_model=model)
+
+
+def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> None:
     """Create DIR and write config.json; refuse a DIR that holds a run of another config (only
-    logging may change on resume)."""
-    workdir.mkdir(parents=True, exist_ok=True)
+    logging may change on resume). `write=False` (processes other than 0) only checks."""
     resolved = json.loads(cfg.to_json_best_effort())
     path = workdir / "config.json"
+    if write:
+        workdir.mkdir(parents=True, exist_ok=True)
     if path.exists():
         old = json.loads(path.read_text())
         keys = (set(old) | set(resolved)) - RESUMABLE_CHANGES
@@ -66,7 +140,8 @@ def prepare_workdir(workdir: pathlib.Path, cfg) -> None:
                 f"--workdir={workdir}: holds a run of a different config (fields {diff}); "
                 "use another workdir"
             )
-    path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
+    if write:
+        path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
 
 
 def _append_jsonl(path: pathlib.Path, rows: list[dict]) -> None:
@@ -99,7 +174,7 @@ def episode_rows(new: dict[int, list[evaluate.SequenceRecord]]) -> list[dict]:
 
 
 def chunk_scalars(metrics: dict, new: dict[int, list], num_lanes: int) -> dict[str, float]:
-    """Per-lane and per-intention scalars of one chunk (TensorBoard tags)."""
+    """Per-lane and per-intention scalars of one chunk (TensorBoard tags); host metrics."""
     learner = jax.device_get(metrics["learner"])
     info = jax.device_get(metrics["info"])
     logged = ("max_winding_temp", "saturation", "nan_actions")
@@ -138,10 +213,17 @@ def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg,
     return evaluate.write_results(workdir / "results.json", lanes, meta)
 
 
-def _progress(total: int, initial: int):
+def _progress(total: int, initial: int, enabled: bool = True):
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, unit="ep", dynamic_ncols=True, mininterval=2.0)
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit="ep",
+        dynamic_ncols=True,
+        mininterval=2.0,
+        disable=not enabled,
+    )
 
 
 def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
@@ -154,75 +236,103 @@ def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
 
 
 def run(cfg, built: dict, workdir: pathlib.Path) -> int:
-    """The host loop: chunks, logs, results, checkpoints, clean stop. Returns the exit code."""
-    exp = build(cfg, built)
-    prepare_workdir(workdir, cfg)
+    """The host loop: chunks, logs, results, checkpoints, clean stop. Returns the exit code.
+
+    On several processes every one runs this loop in lock step (the chunk, the gathers of its
+    records, the stop vote and the checkpoint saves are collectives); only process 0 writes."""
+    primary = is_primary()
+    exp = build(cfg, built | {"creature": process_local_creature(built["creature"])})
+    prepare_workdir(workdir, cfg, write=False)  # every process refuses a foreign DIR alike
+    barrier("checked-workdir")  # ... before process 0 (re)writes config.json
+    if primary:
+        prepare_workdir(workdir, cfg)
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     if ckpt.latest_step() is not None:
-        state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+        abstract = jax.eval_shape(exp.init_state)
+        if jax.process_count() > 1:  # lanes of other processes: restore into the shards
+            abstract = sharding.abstract_sharded(abstract, exp.mesh)
+            barrier("restore")  # orbax's own syncs are collectives too
+        state, host = ckpt.restore(abstract)
         state = exp.place(state)
-        print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
+        if primary:
+            print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
-    rows = load_episode_rows(workdir, host["episodes"])
+    rows = load_episode_rows(workdir, host["episodes"]) if primary else []
     tb = None
-    if cfg.log.tensorboard:
+    if cfg.log.tensorboard and primary:
         from tensorboardX import SummaryWriter
 
         tb = SummaryWriter(str(workdir / "tb"))
     total_chunks = math.ceil(cfg.budget_episodes / cfg.chunk_episodes)
     stop, pacer = StopRequested(), WallClockPacer(CONTROL_DT_S, enabled=cfg.realtime)
     stop.install()
-    bar = _progress(total_chunks * cfg.chunk_episodes, host["episodes"])
+    bar = _progress(total_chunks * cfg.chunk_episodes, host["episodes"], enabled=primary)
     saved_at = ckpt.latest_step()
-    while host["chunk"] < total_chunks and stop.signal is None:
+    stopped = None
+    while host["chunk"] < total_chunks:
+        stopped = stop.agreed(f"before-chunk{host['chunk']}")
+        if stopped is not None:
+            break
         start = time.time()
         state, metrics = exp.train_chunk(state, exp.chunk_key(host["chunk"]))
-        records = jax.device_get({k: metrics[k] for k in RECORD_KEYS})
-        new = {
-            lane: sequence_records(
-                records, lane, exp.lane_tasks(lane), exp.env_config.sequence_steps, cfg.creature
-            )
-            for lane in range(exp.num_lanes)
-        }
+        # every lane of every process, on every process
+        fetched = gather_to_host({k: metrics[k] for k in (*RECORD_KEYS, "learner")}, host["chunk"])
         host = {
             "chunk": host["chunk"] + 1,
             "episodes": host["episodes"] + cfg.chunk_episodes,
             "wall_s": host["wall_s"] + time.time() - start,
         }
-        new_rows = episode_rows(new)
-        rows += new_rows
-        _append_jsonl(workdir / "episodes.jsonl", new_rows)
-        results = write_results(workdir, exp, rows, cfg, host)
-        env_steps = host["episodes"] * exp.env_config.episode_steps
-        pace = {
-            "chunk": host["chunk"],
-            "episodes": host["episodes"],
-            "env_steps": env_steps,
-            "robot_hours": env_steps * CONTROL_DT_S / 3600,
-            "learner_steps": float(np.mean(jax.device_get(metrics["learner"]["learner_steps"]))),
-            "wall_s": host["wall_s"],
-        }
-        scalars = chunk_scalars(metrics, new, exp.num_lanes)
-        _append_jsonl(workdir / "metrics.jsonl", [pace | scalars])
-        if tb is not None:
-            for k, v in (pace | scalars).items():
-                tb.add_scalar(k, v, env_steps)
-            tb.flush()
+        if primary:
+            results = _log_chunk(workdir, exp, cfg, fetched, rows, host, tb)
+        stopped = stop.agreed(f"after-chunk{host['chunk']}")
         last = host["chunk"] == total_chunks
-        if last or stop.signal or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
+        if last or stopped or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
             ckpt.save(host["chunk"], state, host)
             saved_at = host["chunk"]
-        bar.update(cfg.chunk_episodes)
-        bar.set_postfix(_postfix(host, results, exp))
+        if primary:
+            bar.update(cfg.chunk_episodes)
+            bar.set_postfix(_postfix(host, results, exp))
         pacer.wait(exp.chunk_steps)
     bar.close()
-    if stop.signal is not None and saved_at != host["chunk"]:
+    if stopped is not None and saved_at != host["chunk"]:
         ckpt.save(host["chunk"], state, host)
     ckpt.close()
     if tb is not None:
         tb.close()
-    return _finish(workdir, stop.signal, host)
+    if not primary:
+        return 0
+    return _finish(workdir, stopped, host)
+
+
+def _log_chunk(workdir: pathlib.Path, exp: Experiment, cfg, fetched, rows, host, tb) -> dict:
+    """Process 0: one chunk's episodes, results, metrics and TensorBoard scalars; `rows` grows."""
+    new = {
+        lane: sequence_records(
+            fetched, lane, exp.lane_tasks(lane), exp.env_config.sequence_steps, cfg.creature
+        )
+        for lane in range(exp.num_lanes)
+    }
+    new_rows = episode_rows(new)
+    rows += new_rows
+    _append_jsonl(workdir / "episodes.jsonl", new_rows)
+    results = write_results(workdir, exp, rows, cfg, host)
+    env_steps = host["episodes"] * exp.env_config.episode_steps
+    pace = {
+        "chunk": host["chunk"],
+        "episodes": host["episodes"],
+        "env_steps": env_steps,
+        "robot_hours": env_steps * CONTROL_DT_S / 3600,
+        "learner_steps": float(np.mean(fetched["learner"]["learner_steps"])),
+        "wall_s": host["wall_s"],
+    }
+    scalars = chunk_scalars(fetched, new, exp.num_lanes)
+    _append_jsonl(workdir / "metrics.jsonl", [pace | scalars])
+    if tb is not None:
+        for k, v in (pace | scalars).items():
+            tb.add_scalar(k, v, env_steps)
+        tb.flush()
+    return results
 
 
 def _finish(workdir: pathlib.Path, stopped_by: str | None, host: dict) -> int:
@@ -270,6 +380,12 @@ def parse_and_validate(argv: Sequence[str]):
 
 def cli(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    try:
+        # First, before any other JAX call; opt-in via the environment (hebijax.sharding).
+        sharding.maybe_initialize_distributed()
+    except ValueError as err:
+        print(f"hebijax.train: error: {err}", file=sys.stderr)
+        return 2
     try:
         cfg, built, workdir = parse_and_validate(argv)
         return run(cfg, built, workdir)
