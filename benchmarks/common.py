@@ -73,6 +73,14 @@ def append_results(title: str, body: str, path: pathlib.Path = RESULTS) -> None:
         f.write(section)
 
 
+def emit(title: str, body: str, no_write: bool) -> None:
+    """Print the section (--no-write) or append it to RESULTS.md (which prints it too)."""
+    if no_write:
+        print(body)
+    else:
+        append_results(title, body)
+
+
 def ints(text: str) -> list[int]:
     """'1,8,64' -> [1, 8, 64] (argparse type for size lists)."""
     try:

@@ -184,10 +184,7 @@ def main(argv=None) -> None:
         + "\n"
         + full_table_estimate(results)
     )
-    if args.no_write:
-        print(body)
-    else:
-        common.append_results("End-to-end train_chunk throughput vs lanes", body)
+    common.emit("End-to-end train_chunk throughput vs lanes", body, args.no_write)
 
 
 if __name__ == "__main__":

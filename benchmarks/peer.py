@@ -364,10 +364,7 @@ def main(argv=None) -> None:
         "env step; vector-step: G = U (Brax does E times fewer updates than ours). Target: "
         "ours >= 2x Brax at env-step match.\n\n" + common.markdown_table(HEADERS, rows)
     )
-    if args.no_write:
-        print(body)
-    else:
-        common.append_results("Peer: Brax SAC vs ours, env steps/s on the same env", body)
+    common.emit("Peer: Brax SAC vs ours, env steps/s on the same env", body, args.no_write)
 
 
 if __name__ == "__main__":

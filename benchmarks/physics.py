@@ -231,10 +231,7 @@ def main(argv=None) -> None:
         "[δmin, δmax]; raw mjx.step rows: ctrl 0, no actuator model. Physics steps/s of the env "
         f"rows = env steps/s x {n_sub}.\n\n" + common.markdown_table(HEADERS, rows)
     )
-    if args.no_write:
-        print(body)
-    else:
-        common.append_results("Physics throughput per creature and batch", body)
+    common.emit("Physics throughput per creature and batch", body, args.no_write)
 
 
 if __name__ == "__main__":

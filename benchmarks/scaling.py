@@ -164,10 +164,7 @@ def main(argv=None) -> None:
     if skipped:
         note += f" Skipped D={skipped}: only {available} devices."
     body = note + "\n\n" + common.markdown_table(HEADERS, rows(results))
-    if args.no_write:
-        print(body)
-    else:
-        common.append_results("Scaling over devices (lanes sharded)", body)
+    common.emit("Scaling over devices (lanes sharded)", body, args.no_write)
 
 
 if __name__ == "__main__":

@@ -90,6 +90,16 @@ def observation_scaling(creature, env_config) -> tuple[tuple[float, ...], tuple[
     return tuple(map(float, offset)), tuple(map(float, scale))
 
 
+def lane_layout(
+    task_names: tuple[str, ...], num_seeds: int, task_per_lane: bool
+) -> list[tuple[str, ...]]:
+    """The tasks of every lane, in its intention order: all tasks in each of `num_seeds` lanes,
+    or with `task_per_lane` one task per cell, lane = cell * num_seeds + seed."""
+    if task_per_lane:
+        return [(t,) for t in task_names for _ in range(num_seeds)]
+    return [tuple(task_names)] * num_seeds
+
+
 @dataclasses.dataclass(frozen=True)
 class Experiment:
     """Everything a run needs, built once from a validated config.
@@ -117,12 +127,7 @@ class Experiment:
         """The tasks lane `lane` learns, in its intention order."""
         if not 0 <= lane < self.num_lanes:
             raise ValueError(f"lane={lane}: the run has lanes 0..{self.num_lanes - 1}")
-        if self.task_per_lane:
-            return (self.task_names[lane // self.num_seeds],)
-        return self.task_names
-
-    def lanes_of_task(self, task: str) -> list[int]:
-        return [e for e in range(self.num_lanes) if task in self.lane_tasks(e)]
+        return lane_layout(self.task_names, self.num_seeds, self.task_per_lane)[lane]
 
     def reward_index(self) -> np.ndarray:
         """[E, K] int32: the env reward channel (index into task_names) of each lane's intention."""

@@ -125,15 +125,12 @@ def _read_config(workdir: pathlib.Path) -> dict:
 
 
 def lanes_of_task(cfg: dict, task: str) -> list[int]:
-    """Lanes of a run (its config.json dict) that learn `task` (see Experiment.lane_tasks)."""
+    """Lanes of a run (its config.json dict) that learn `task` (`experiment.lane_layout`)."""
+    from hebijax.experiment import lane_layout
+
     tasks = tuple(t.strip() for t in cfg["tasks"].split(",") if t.strip())
-    seeds = cfg["num_seeds"]
-    if task not in tasks:
-        return []
-    if cfg.get("task_per_lane"):
-        cell = tasks.index(task)
-        return list(range(cell * seeds, (cell + 1) * seeds))
-    return list(range(seeds))
+    layout = lane_layout(tasks, cfg["num_seeds"], bool(cfg.get("task_per_lane")))
+    return [lane for lane, names in enumerate(layout) if task in names]
 
 
 def _check_request(
