@@ -43,22 +43,37 @@ def test_critic_targets_on_policy_hand():
     #   G1 = 0 + 0.5 * 3 = 1.5;  G0 = 1 + 0.5 * (2 + 1 * (1.5 - 2)) = 1.75
     # head 1: q = [2, 4], V' = [4, 6], r = [0, 1]
     #   G1 = 1 + 0.5 * 6 = 4;    G0 = 0 + 0.5 * (4 + 1 * (4 - 4)) = 2
-    g = losses.critic_targets(_linear_nets(), {}, {}, _segment(0.0), jax.random.key(0), 4, 0.5, 1.0)
+    g, aux = losses.critic_targets(
+        _linear_nets(), {}, {}, _segment(0.0), jax.random.key(0), 4, 0.5, 1.0
+    )
     np.testing.assert_allclose(g, [[[1.75, 2.0], [1.5, 4.0]]], rtol=1e-6)
     # pi'/b = e^100 is truncated at 1: the same targets
-    g_hi = losses.critic_targets(
+    g_hi, aux_hi = losses.critic_targets(
         _linear_nets(), {}, {}, _segment(-100.0), jax.random.key(0), 4, 0.5, 1.0
     )
     np.testing.assert_allclose(g_hi, g, rtol=1e-6)
+    # b = pi' everywhere: every c = lambda = 1; pi'/b = e^100 is truncated to c = 1 too
+    np.testing.assert_allclose(aux["mean_trace"], 1.0, rtol=1e-6)
+    np.testing.assert_allclose(aux_hi["mean_trace"], 1.0, rtol=1e-6)
 
 
 def test_critic_targets_off_policy_hand():
     # b = e^100 pi': c ~ 0, one-step targets G_j = r_j + gamma V'(s_{j+1})
     # head 0: [1 + 0.5 * 2, 0 + 0.5 * 3] = [2, 1.5]; head 1: [0 + 0.5 * 4, 1 + 0.5 * 6] = [2, 4]
-    g = losses.critic_targets(
+    g, aux = losses.critic_targets(
         _linear_nets(), {}, {}, _segment(100.0), jax.random.key(0), 4, 0.5, 1.0
     )
     np.testing.assert_allclose(g, [[[2.0, 2.0], [1.5, 4.0]]], rtol=1e-6)
+    # c = min(1, e^-100) ~ 0 for every step and intention
+    np.testing.assert_allclose(aux["mean_trace"], 0.0, atol=1e-30)
+
+
+def test_mean_trace_hand():
+    # log b = log pi' + log 2: pi'/b = 1/2, so c = lambda * 1/2 = 0.8 * 0.5 = 0.4 at every step
+    _, aux = losses.critic_targets(
+        _linear_nets(), {}, {}, _segment(float(np.log(2.0))), jax.random.key(0), 4, 0.5, 0.8
+    )
+    np.testing.assert_allclose(aux["mean_trace"], 0.4, rtol=1e-5)
 
 
 def test_critic_loss_hand():
@@ -124,6 +139,14 @@ def test_policy_loss_value_hand():
     eps = np.asarray(jax.random.normal(key, (K, 1)))[:, 0]
     expected = -np.mean(-(eps**2) - 0.2 * (-(eps**2) / 2 - 0.5 * np.log(2 * np.pi)))
     np.testing.assert_allclose(loss, expected, rtol=1e-5)
+
+
+def test_policy_loss_saturation_fraction_hand():
+    # means of 2 heads x 2 joints: |0.96|, |-0.99| > 0.95; |0.5|, |0.95| are not -> 2 / 4
+    nets = _quadratic_nets(jnp.zeros((K, 2)))
+    p = {"m": jnp.array([[0.96, 0.5], [-0.99, 0.95]]), "s": jnp.zeros((K, 2))}
+    _, aux = losses.policy_loss(p, {"w": jnp.ones(())}, nets, jnp.zeros((3, 1)), jax.random.key(0), 0.0)
+    np.testing.assert_allclose(aux["frac_mean_saturated"], 0.5, rtol=1e-6)
 
 
 def test_target_updates():

@@ -101,7 +101,16 @@ SCRIPT = textwrap.dedent(
 # the 4-partition program's loss reductions slightly differently from the 1-device one; measured:
 # policy_loss of a few lanes differs by 1 ulp (1.9e-9) while every state leaf and every per-step
 # record is bitwise equal (a 1-device mesh is bitwise equal everywhere).
-DIAGNOSTIC_MEANS = ("critic_loss", "policy_loss", "mean_q", "mean_std")
+DIAGNOSTIC_MEANS = (
+    "critic_loss",
+    "policy_loss",
+    "mean_q",
+    "mean_std",
+    "mean_trace",
+    "frac_mean_saturated",
+    "policy_grad_norm",
+    "critic_grad_norm",
+)
 
 
 @pytest.fixture(scope="module")

@@ -414,7 +414,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
     c, nets, opt = parts.config, parts.nets, parts.optimizer
     key, k_sample, k_v, k_pi = jax.random.split(_key(st.key), 4)
     seg = rb.sample(st.replay, k_sample, c.batch_size)  # [B, ...]
-    g = losses.critic_targets(
+    g, aux_g = losses.critic_targets(
         nets,
         st.target_policy,
         st.target_critic,
@@ -456,11 +456,25 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         "policy_loss": loss_pi,
         "mean_q": aux_q["mean_q"],
         "mean_std": aux_pi["mean_std"],
+        "mean_trace": aux_g["mean_trace"],
+        "frac_mean_saturated": aux_pi["frac_mean_saturated"],
+        "policy_grad_norm": optax.global_norm(grad_pi),
+        "critic_grad_norm": optax.global_norm(grad_q),
     }
     return st, metrics
 
 
-_LEARNER_KEYS = ("critic_loss", "policy_loss", "mean_q", "mean_std")
+# Learner diagnostics averaged over a chunk's updates (never fed back into the state).
+_LEARNER_KEYS = (
+    "critic_loss",
+    "policy_loss",
+    "mean_q",
+    "mean_std",
+    "mean_trace",
+    "frac_mean_saturated",
+    "policy_grad_norm",
+    "critic_grad_norm",
+)
 
 
 def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
@@ -499,7 +513,8 @@ def make_train_chunk(
     `key` is folded into every lane's own key (so lane i alone equals lane i in a batch). The
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
-    [E] scalars: critic_loss, policy_loss, mean_q, mean_std (means over this chunk's updates, 0 if
+    [E] scalars: the `_LEARNER_KEYS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
+    mean_trace, frac_mean_saturated, policy/critic_grad_norm; means over this chunk's updates, 0 if
     none), updates (this chunk), learner_steps, env_steps, learner_steps_per_env_step (setting).
     """
     if num_steps < 1:

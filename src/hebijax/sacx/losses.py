@@ -24,7 +24,7 @@ import jax.numpy as jnp
 
 from hebijax.replay import Segment
 from hebijax.sacx.networks import Networks, Params, gaussian_log_prob
-from hebijax.sacx.retrace import retrace
+from hebijax.sacx.retrace import retrace, trace_coefficients
 
 
 def _sample_actions(key: jax.Array, mean: jax.Array, std: jax.Array, n: int) -> jax.Array:
@@ -42,8 +42,12 @@ def critic_targets(
     num_samples: int,
     discount: float,
     lambda_: float,
-) -> jax.Array:
-    """Retrace targets for all intentions: Segment of B segments -> G [B, L, K] (no gradient)."""
+) -> tuple[jax.Array, dict[str, jax.Array]]:
+    """Retrace targets for all intentions: Segment of B segments -> G [B, L, K] (no gradient).
+
+    aux: `mean_trace`, the mean truncated trace coefficient c = lambda min(1, pi'/b) over
+    [B, L, K] (1: n-step returns; ~0: the targets are one-step TD, the critic bootstraps slowly).
+    """
     mean, std = nets.policy_apply(target_policy, seg.obs)  # [B, L+1, K, A]
     length = seg.action.shape[1]
     log_pi = gaussian_log_prob(mean[:, :length], std[:, :length], seg.action[:, :, None, :])
@@ -56,7 +60,8 @@ def critic_targets(
     one = functools.partial(retrace, lambda_=lambda_)  # [L] per (segment, intention)
     per_seq = jax.vmap(jax.vmap(one, in_axes=1, out_axes=1))  # over B, then K
     g = per_seq(q_t, v_tp1, seg.rewards, disc, log_rho)  # [B, L, K]
-    return jax.lax.stop_gradient(g)
+    mean_trace = jnp.mean(trace_coefficients(log_rho, lambda_))
+    return jax.lax.stop_gradient(g), {"mean_trace": jax.lax.stop_gradient(mean_trace)}
 
 
 def critic_loss(
@@ -67,6 +72,11 @@ def critic_loss(
     q = nets.critic_apply(critic, seg.obs[:, :length], seg.action)  # [B, L, K]
     loss = jnp.mean(jnp.square(q - jax.lax.stop_gradient(targets)))
     return loss, {"mean_q": jnp.mean(q)}
+
+
+# |mu| above this (mu = tanh(.) in [-1, 1]) counts as a saturated policy mean (Finding 2: the means
+# of a collapsed policy sat at +-1 on every joint).
+SATURATED_MEAN = 0.95
 
 
 def policy_loss(
@@ -83,7 +93,12 @@ def policy_loss(
     log_pi = gaussian_log_prob(mean, std, action)  # [..., K]
     q = nets.critic_apply_per_head(jax.lax.stop_gradient(critic), obs, action)  # [..., K]
     loss = -jnp.mean(q - alpha * log_pi)
-    return loss, {"mean_std": jnp.mean(std), "mean_log_pi": jnp.mean(log_pi)}
+    saturated = jnp.mean((jnp.abs(mean) > SATURATED_MEAN).astype(mean.dtype))
+    return loss, {
+        "mean_std": jnp.mean(std),
+        "mean_log_pi": jnp.mean(log_pi),
+        "frac_mean_saturated": saturated,
+    }
 
 
 def hard_target_update(online: Params, target: Params, step: jax.Array, period: int) -> Params:
