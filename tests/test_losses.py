@@ -145,8 +145,41 @@ def test_policy_loss_saturation_fraction_hand():
     # means of 2 heads x 2 joints: |0.96|, |-0.99| > 0.95; |0.5|, |0.95| are not -> 2 / 4
     nets = _quadratic_nets(jnp.zeros((K, 2)))
     p = {"m": jnp.array([[0.96, 0.5], [-0.99, 0.95]]), "s": jnp.zeros((K, 2))}
-    _, aux = losses.policy_loss(p, {"w": jnp.ones(())}, nets, jnp.zeros((3, 1)), jax.random.key(0), 0.0)
+    _, aux = losses.policy_loss(
+        p, {"w": jnp.ones(())}, nets, jnp.zeros((3, 1)), jax.random.key(0), 0.0
+    )
     np.testing.assert_allclose(aux["frac_mean_saturated"], 0.5, rtol=1e-6)
+
+
+def test_gaussian_kl_hand():
+    # KL(N(0, 1) || N(1, 2)) = log 2 + (1 + 1) / 8 - 1/2 = 0.443147; two dims add; KL(p || p) = 0
+    kl = losses.gaussian_kl(jnp.zeros(2), jnp.ones(2), jnp.ones(2), jnp.full(2, 2.0))
+    np.testing.assert_allclose(kl, 2 * (np.log(2.0) + 0.25 - 0.5), rtol=1e-6)
+    np.testing.assert_allclose(
+        losses.gaussian_kl(jnp.ones(3), jnp.ones(3), jnp.ones(3), jnp.ones(3)), 0.0
+    )
+
+
+def test_policy_loss_kl_trust_region_hand():
+    # Q = 0, alpha = 0; pi = N(0.5, 1), pi_target = N(0, 1) for both heads, A = 1:
+    # KL = 0.5^2 / 2 = 0.125 per state and head, so loss = beta * 0.125 = 0.25 with beta = 2,
+    # and d loss / d m_k = beta * (m_k - 0) / 1 / K = 2 * 0.5 / 2 = 0.5
+    nets = _quadratic_nets(jnp.zeros((K, 1)))
+    p = {"m": jnp.full((K, 1), 0.5), "s": jnp.zeros((K, 1))}
+    t = {"m": jnp.zeros((K, 1)), "s": jnp.zeros((K, 1))}
+    q = {"w": jnp.zeros(())}
+
+    def loss(p, beta):
+        return losses.policy_loss(p, q, nets, jnp.zeros((4, 1)), jax.random.key(0), 0.0, t, beta)
+
+    (value, aux), g = jax.value_and_grad(loss, has_aux=True)(p, 2.0)
+    np.testing.assert_allclose(value, 0.25, rtol=1e-6)
+    np.testing.assert_allclose(aux["kl_to_target"], 0.125, rtol=1e-6)
+    np.testing.assert_allclose(g["m"], jnp.full((K, 1), 0.5), rtol=1e-6)
+    # beta = 0 reports the KL but leaves the loss the seed's
+    value0, aux0 = loss(p, 0.0)
+    np.testing.assert_allclose(value0, 0.0, atol=1e-7)
+    np.testing.assert_allclose(aux0["kl_to_target"], 0.125, rtol=1e-6)
 
 
 def test_target_updates():

@@ -108,6 +108,7 @@ DIAGNOSTIC_MEANS = (
     "mean_std",
     "mean_trace",
     "frac_mean_saturated",
+    "kl_to_target",
     "policy_grad_norm",
     "critic_grad_norm",
 )

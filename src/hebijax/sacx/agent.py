@@ -65,6 +65,9 @@ class AgentConfig:
     batch_size: int = 32  # B segments per update [REC]
     learner_steps_per_env_step: float = 1.0  # U [REC]; fractional allowed
     entropy_alpha: float = 1e-3  # alpha [REC = acme SVG0]
+    # beta of a KL(pi_target || pi) penalty in the policy loss (0: the seed's plain SVG(0)); an
+    # MPO/RHPO-style trust region about the target policy (docs/results Finding 5), off by default.
+    policy_kl_weight: float = 0.0
     target_update: str = "hard"  # "hard" copy every period, or "polyak"
     target_update_period: int = 1000  # learner steps [SACX-T]
     polyak_tau: float = 0.005
@@ -106,6 +109,7 @@ class AgentConfig:
         for name in ["learner_steps_per_env_step", "learning_rate"]:
             _require(self, name, getattr(self, name) > 0, "> 0")
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
+        _require(self, "policy_kl_weight", self.policy_kl_weight >= 0, ">= 0")
         _require(self, "discount", 0 <= self.discount < 1, "in [0, 1)")
         _require(self, "retrace_lambda", 0 <= self.retrace_lambda <= 1, "in [0, 1]")
         _require(self, "polyak_tau", 0 < self.polyak_tau <= 1, "in (0, 1]")
@@ -429,7 +433,14 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
     )
     obs = seg.obs[:, : c.segment_length]  # [B, L, O]
     (loss_pi, aux_pi), grad_pi = jax.value_and_grad(losses.policy_loss, has_aux=True)(
-        st.policy, st.critic, nets, obs, k_pi, c.entropy_alpha
+        st.policy,
+        st.critic,
+        nets,
+        obs,
+        k_pi,
+        c.entropy_alpha,
+        target_policy=st.target_policy,
+        kl_weight=c.policy_kl_weight,
     )
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
@@ -458,6 +469,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         "mean_std": aux_pi["mean_std"],
         "mean_trace": aux_g["mean_trace"],
         "frac_mean_saturated": aux_pi["frac_mean_saturated"],
+        "kl_to_target": aux_pi["kl_to_target"],
         "policy_grad_norm": optax.global_norm(grad_pi),
         "critic_grad_norm": optax.global_norm(grad_q),
     }
@@ -472,6 +484,7 @@ _LEARNER_KEYS = (
     "mean_std",
     "mean_trace",
     "frac_mean_saturated",
+    "kl_to_target",
     "policy_grad_norm",
     "critic_grad_norm",
 )
@@ -514,8 +527,9 @@ def make_train_chunk(
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
     [E] scalars: the `_LEARNER_KEYS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
-    mean_trace, frac_mean_saturated, policy/critic_grad_norm; means over this chunk's updates, 0 if
-    none), updates (this chunk), learner_steps, env_steps, learner_steps_per_env_step (setting).
+    mean_trace, frac_mean_saturated, kl_to_target, policy/critic_grad_norm; means over this
+    chunk's updates, 0 if none), updates (this chunk), learner_steps, env_steps,
+    learner_steps_per_env_step (setting).
     """
     if num_steps < 1:
         raise ValueError(f"num_steps={num_steps}: need >= 1")

@@ -79,6 +79,14 @@ def critic_loss(
 SATURATED_MEAN = 0.95
 
 
+def gaussian_kl(mean_p, std_p, mean_q, std_q) -> jax.Array:
+    """KL(N(mean_p, std_p) || N(mean_q, std_q)) of diagonal Gaussians: [..., A] -> [...]."""
+    per_dim = jnp.log(std_q / std_p) + (jnp.square(std_p) + jnp.square(mean_p - mean_q)) / (
+        2.0 * jnp.square(std_q)
+    )
+    return jnp.sum(per_dim - 0.5, axis=-1)
+
+
 def policy_loss(
     policy: Params,
     critic: Params,
@@ -86,18 +94,31 @@ def policy_loss(
     obs: jax.Array,
     key: jax.Array,
     alpha: float,
+    target_policy: Params | None = None,
+    kl_weight: float = 0.0,
 ) -> tuple[jax.Array, dict[str, jax.Array]]:
-    """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen."""
+    """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen.
+
+    With kl_weight > 0 and a target policy, adds kl_weight * mean KL(pi_target || pi) over states
+    and intentions (a trust region about the policy of the last target copy). aux also reports
+    that KL (0 without a target policy) and the fraction of saturated means."""
     mean, std = nets.policy_apply(policy, obs)  # [..., K, A]
     action = mean + std * jax.random.normal(key, mean.shape)  # [..., K, A]
     log_pi = gaussian_log_prob(mean, std, action)  # [..., K]
     q = nets.critic_apply_per_head(jax.lax.stop_gradient(critic), obs, action)  # [..., K]
     loss = -jnp.mean(q - alpha * log_pi)
+    kl = jnp.zeros(())
+    if target_policy is not None:
+        mean_t, std_t = jax.lax.stop_gradient(nets.policy_apply(target_policy, obs))
+        kl = jnp.mean(gaussian_kl(mean_t, std_t, mean, std))  # over [..., K]
+        if kl_weight:
+            loss = loss + kl_weight * kl
     saturated = jnp.mean((jnp.abs(mean) > SATURATED_MEAN).astype(mean.dtype))
     return loss, {
         "mean_std": jnp.mean(std),
         "mean_log_pi": jnp.mean(log_pi),
         "frac_mean_saturated": saturated,
+        "kl_to_target": kl,
     }
 
 
