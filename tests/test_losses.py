@@ -151,35 +151,40 @@ def test_policy_loss_saturation_fraction_hand():
     np.testing.assert_allclose(aux["frac_mean_saturated"], 0.5, rtol=1e-6)
 
 
-def test_gaussian_kl_hand():
-    # KL(N(0, 1) || N(1, 2)) = log 2 + (1 + 1) / 8 - 1/2 = 0.443147; two dims add; KL(p || p) = 0
-    kl = losses.gaussian_kl(jnp.zeros(2), jnp.ones(2), jnp.ones(2), jnp.full(2, 2.0))
-    np.testing.assert_allclose(kl, 2 * (np.log(2.0) + 0.25 - 0.5), rtol=1e-6)
-    np.testing.assert_allclose(
-        losses.gaussian_kl(jnp.ones(3), jnp.ones(3), jnp.ones(3), jnp.ones(3)), 0.0
-    )
+def test_decoupled_gaussian_kl_hand():
+    # p = N(0, 1), q = N(0.5, 1): mean part 0.5^2 / 2 = 0.125 per dim, std part 0
+    m, v = losses.decoupled_gaussian_kl(jnp.zeros(2), jnp.ones(2), jnp.full(2, 0.5), jnp.ones(2))
+    np.testing.assert_allclose([m, v], [0.25, 0.0], atol=1e-7)
+    # p = N(1, 1), q = N(1, 2): std part log 2 + 1/8 - 1/2 = 0.318147, mean part 0
+    m, v = losses.decoupled_gaussian_kl(jnp.ones(1), jnp.ones(1), jnp.ones(1), jnp.full(1, 2.0))
+    np.testing.assert_allclose([m, v], [0.0, np.log(2.0) - 0.375], rtol=1e-6, atol=1e-7)
 
 
 def test_policy_loss_kl_trust_region_hand():
-    # Q = 0, alpha = 0; pi = N(0.5, 1), pi_target = N(0, 1) for both heads, A = 1:
-    # KL = 0.5^2 / 2 = 0.125 per state and head, so loss = beta * 0.125 = 0.25 with beta = 2,
-    # and d loss / d m_k = beta * (m_k - 0) / 1 / K = 2 * 0.5 / 2 = 0.5
+    # Q = 0, alpha = 0; pi = N(0.5, e^0.5), pi_target = N(0, 1) for both heads, A = 1:
+    #   KL_mean = 0.5^2 / (2 * 1) = 0.125;  KL_std = 0.5 + 1 / (2 e) - 0.5 = 0.18394
+    #   loss = 2 * 0.125 + 3 * 0.18394 = 0.80182;  d loss / d m_k = 2 * 0.5 / 1 / K = 0.5
+    #   d loss / d s_k = 3 * (1 - e^-1) / K = 0.94818 (s = log std)
     nets = _quadratic_nets(jnp.zeros((K, 1)))
-    p = {"m": jnp.full((K, 1), 0.5), "s": jnp.zeros((K, 1))}
+    p = {"m": jnp.full((K, 1), 0.5), "s": jnp.full((K, 1), 0.5)}
     t = {"m": jnp.zeros((K, 1)), "s": jnp.zeros((K, 1))}
     q = {"w": jnp.zeros(())}
 
-    def loss(p, beta):
-        return losses.policy_loss(p, q, nets, jnp.zeros((4, 1)), jax.random.key(0), 0.0, t, beta)
+    def loss(p, wm, ws):
+        obs = jnp.zeros((4, 1))
+        return losses.policy_loss(p, q, nets, obs, jax.random.key(0), 0.0, t, wm, ws)
 
-    (value, aux), g = jax.value_and_grad(loss, has_aux=True)(p, 2.0)
-    np.testing.assert_allclose(value, 0.25, rtol=1e-6)
-    np.testing.assert_allclose(aux["kl_to_target"], 0.125, rtol=1e-6)
+    (value, aux), g = jax.value_and_grad(loss, has_aux=True)(p, 2.0, 3.0)
+    kl_std = 0.5 + 1 / (2 * np.e) - 0.5
+    np.testing.assert_allclose(value, 2 * 0.125 + 3 * kl_std, rtol=1e-6)
+    np.testing.assert_allclose(aux["kl_mean_to_target"], 0.125, rtol=1e-6)
+    np.testing.assert_allclose(aux["kl_std_to_target"], kl_std, rtol=1e-6)
     np.testing.assert_allclose(g["m"], jnp.full((K, 1), 0.5), rtol=1e-6)
-    # beta = 0 reports the KL but leaves the loss the seed's
-    value0, aux0 = loss(p, 0.0)
+    np.testing.assert_allclose(g["s"], jnp.full((K, 1), 3 * (1 - np.exp(-1.0)) / K), rtol=1e-6)
+    # zero weights report the KLs but leave the seed's loss (Q = 0, alpha = 0: 0)
+    value0, aux0 = loss(p, 0.0, 0.0)
     np.testing.assert_allclose(value0, 0.0, atol=1e-7)
-    np.testing.assert_allclose(aux0["kl_to_target"], 0.125, rtol=1e-6)
+    np.testing.assert_allclose(aux0["kl_mean_to_target"], 0.125, rtol=1e-6)
 
 
 def test_target_updates():

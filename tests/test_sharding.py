@@ -108,7 +108,8 @@ DIAGNOSTIC_MEANS = (
     "mean_std",
     "mean_trace",
     "frac_mean_saturated",
-    "kl_to_target",
+    "kl_mean_to_target",
+    "kl_std_to_target",
     "policy_grad_norm",
     "critic_grad_norm",
 )

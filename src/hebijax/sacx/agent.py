@@ -65,9 +65,10 @@ class AgentConfig:
     batch_size: int = 32  # B segments per update [REC]
     learner_steps_per_env_step: float = 1.0  # U [REC]; fractional allowed
     entropy_alpha: float = 1e-3  # alpha [REC = acme SVG0]
-    # beta of a KL(pi_target || pi) penalty in the policy loss (0: the seed's plain SVG(0)); an
-    # MPO/RHPO-style trust region about the target policy (docs/results Finding 5), off by default.
-    policy_kl_weight: float = 0.0
+    # Weights of a trust region KL(pi_target || pi) in the policy loss, MPO's decoupled mean and
+    # std parts (losses.decoupled_gaussian_kl); 0, 0 is the seed's plain SVG(0) (Finding 5).
+    policy_kl_mean_weight: float = 0.0
+    policy_kl_std_weight: float = 0.0
     target_update: str = "hard"  # "hard" copy every period, or "polyak"
     target_update_period: int = 1000  # learner steps [SACX-T]
     polyak_tau: float = 0.005
@@ -109,7 +110,8 @@ class AgentConfig:
         for name in ["learner_steps_per_env_step", "learning_rate"]:
             _require(self, name, getattr(self, name) > 0, "> 0")
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
-        _require(self, "policy_kl_weight", self.policy_kl_weight >= 0, ">= 0")
+        for name in ["policy_kl_mean_weight", "policy_kl_std_weight"]:
+            _require(self, name, getattr(self, name) >= 0, ">= 0")
         _require(self, "discount", 0 <= self.discount < 1, "in [0, 1)")
         _require(self, "retrace_lambda", 0 <= self.retrace_lambda <= 1, "in [0, 1]")
         _require(self, "polyak_tau", 0 < self.polyak_tau <= 1, "in (0, 1]")
@@ -440,7 +442,8 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         k_pi,
         c.entropy_alpha,
         target_policy=st.target_policy,
-        kl_weight=c.policy_kl_weight,
+        kl_mean_weight=c.policy_kl_mean_weight,
+        kl_std_weight=c.policy_kl_std_weight,
     )
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
@@ -469,7 +472,8 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         "mean_std": aux_pi["mean_std"],
         "mean_trace": aux_g["mean_trace"],
         "frac_mean_saturated": aux_pi["frac_mean_saturated"],
-        "kl_to_target": aux_pi["kl_to_target"],
+        "kl_mean_to_target": aux_pi["kl_mean_to_target"],
+        "kl_std_to_target": aux_pi["kl_std_to_target"],
         "policy_grad_norm": optax.global_norm(grad_pi),
         "critic_grad_norm": optax.global_norm(grad_q),
     }
@@ -484,7 +488,8 @@ _LEARNER_KEYS = (
     "mean_std",
     "mean_trace",
     "frac_mean_saturated",
-    "kl_to_target",
+    "kl_mean_to_target",
+    "kl_std_to_target",
     "policy_grad_norm",
     "critic_grad_norm",
 )
@@ -527,7 +532,7 @@ def make_train_chunk(
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
     [E] scalars: the `_LEARNER_KEYS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
-    mean_trace, frac_mean_saturated, kl_to_target, policy/critic_grad_norm; means over this
+    mean_trace, frac_mean_saturated, kl_mean/std_to_target, policy/critic_grad_norm; means over this
     chunk's updates, 0 if none), updates (this chunk), learner_steps, env_steps,
     learner_steps_per_env_step (setting).
     """

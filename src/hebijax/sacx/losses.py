@@ -79,12 +79,15 @@ def critic_loss(
 SATURATED_MEAN = 0.95
 
 
-def gaussian_kl(mean_p, std_p, mean_q, std_q) -> jax.Array:
-    """KL(N(mean_p, std_p) || N(mean_q, std_q)) of diagonal Gaussians: [..., A] -> [...]."""
-    per_dim = jnp.log(std_q / std_p) + (jnp.square(std_p) + jnp.square(mean_p - mean_q)) / (
-        2.0 * jnp.square(std_q)
-    )
-    return jnp.sum(per_dim - 0.5, axis=-1)
+def decoupled_gaussian_kl(mean_p, std_p, mean_q, std_q) -> tuple[jax.Array, jax.Array]:
+    """MPO's decoupled KL(p || q) of diagonal Gaussians (Abdolmaleki 2018): [..., A] -> [...].
+
+    mean part KL(N(mean_p, std_p) || N(mean_q, std_p)) = sum (mean_q - mean_p)^2 / (2 std_p^2);
+    std part  KL(N(mean_p, std_p) || N(mean_p, std_q)) = sum log(std_q/std_p) + std_p^2/(2 std_q^2)
+    - 1/2. Their sum is the full KL when std_q = std_p or mean_q = mean_p."""
+    kl_mean = jnp.sum(jnp.square(mean_q - mean_p) / (2.0 * jnp.square(std_p)), axis=-1)
+    per_dim = jnp.log(std_q / std_p) + jnp.square(std_p) / (2.0 * jnp.square(std_q)) - 0.5
+    return kl_mean, jnp.sum(per_dim, axis=-1)
 
 
 def policy_loss(
@@ -95,30 +98,33 @@ def policy_loss(
     key: jax.Array,
     alpha: float,
     target_policy: Params | None = None,
-    kl_weight: float = 0.0,
+    kl_mean_weight: float = 0.0,
+    kl_std_weight: float = 0.0,
 ) -> tuple[jax.Array, dict[str, jax.Array]]:
     """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen.
 
-    With kl_weight > 0 and a target policy, adds kl_weight * mean KL(pi_target || pi) over states
-    and intentions (a trust region about the policy of the last target copy). aux also reports
-    that KL (0 without a target policy) and the fraction of saturated means."""
+    With a target policy pi' and weights > 0, adds the trust region
+    kl_mean_weight * KL_mean(pi' || pi) + kl_std_weight * KL_std(pi' || pi) (MPO's decoupled
+    parts, `decoupled_gaussian_kl`), means over states and intentions. aux reports both KLs (0
+    without a target policy) and the fraction of saturated means."""
     mean, std = nets.policy_apply(policy, obs)  # [..., K, A]
     action = mean + std * jax.random.normal(key, mean.shape)  # [..., K, A]
     log_pi = gaussian_log_prob(mean, std, action)  # [..., K]
     q = nets.critic_apply_per_head(jax.lax.stop_gradient(critic), obs, action)  # [..., K]
     loss = -jnp.mean(q - alpha * log_pi)
-    kl = jnp.zeros(())
+    kl_mean = kl_std = jnp.zeros(())
     if target_policy is not None:
         mean_t, std_t = jax.lax.stop_gradient(nets.policy_apply(target_policy, obs))
-        kl = jnp.mean(gaussian_kl(mean_t, std_t, mean, std))  # over [..., K]
-        if kl_weight:
-            loss = loss + kl_weight * kl
+        kl_m, kl_s = decoupled_gaussian_kl(mean_t, std_t, mean, std)  # [..., K] each
+        kl_mean, kl_std = jnp.mean(kl_m), jnp.mean(kl_s)
+        loss = loss + kl_mean_weight * kl_mean + kl_std_weight * kl_std
     saturated = jnp.mean((jnp.abs(mean) > SATURATED_MEAN).astype(mean.dtype))
     return loss, {
         "mean_std": jnp.mean(std),
         "mean_log_pi": jnp.mean(log_pi),
         "frac_mean_saturated": saturated,
-        "kl_to_target": kl,
+        "kl_mean_to_target": kl_mean,
+        "kl_std_to_target": kl_std,
     }
 
 
