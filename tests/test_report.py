@@ -66,3 +66,34 @@ def test_cli_error_is_one_line(tmp_path, capsys):
     assert report.main([str(tmp_path), "--out", str(tmp_path / "r.md")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "missing config.json" in err[0]
+
+
+def test_learner_diagnostics_series_and_plot(tmp_path):
+    import gzip
+
+    a = _fake_run(tmp_path, "a", "daisy6", "stand_upright")
+    rows = [
+        {"episodes": 1, "lane0/learner/mean_q": -1.0, "lane1/learner/mean_q": 0.5},
+        {
+            "episodes": 2,
+            "lane0/learner/mean_q": 2.0,
+            "lane1/learner/mean_q": 1.5,
+            "lane0/learner/frac_mean_saturated": 0.9,
+            "lane0/env/reward/upright": 0.3,
+        },
+    ]
+    with gzip.open(a / "metrics.jsonl.gz", "wt") as f:
+        f.write("\n".join(json.dumps(r) for r in rows) + "\n")
+    loaded = report.load_metrics(a)
+    assert report.diagnostic_series(loaded, "mean_q") == {
+        0: [(1, -1.0), (2, 2.0)],
+        1: [(1, 0.5), (2, 1.5)],
+    }
+    assert report.diagnostic_series(loaded, "frac_mean_saturated") == {0: [(2, 0.9)]}
+    assert report.diagnostic_series(loaded, "mean_trace") == {}
+    text = report.make_report([a], tmp_path / "rep" / "report.md")
+    assert "## Learner diagnostics" in text
+    assert (tmp_path / "rep" / "daisy6_single_task_diagnostics_a.png").exists()
+    # a run without metrics gets no diagnostics section
+    b = _fake_run(tmp_path, "b", "daisy4", "stand_upright")
+    assert "Learner diagnostics" not in report.make_report([b], tmp_path / "r2" / "report.md")

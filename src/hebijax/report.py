@@ -6,14 +6,16 @@ Each RUN_DIR is a ``hebijax.train`` workdir holding ``config.json``, ``results.j
 ``episodes.jsonl``. Tables follow the paper: Table 1 (single task), the multi-task totals,
 Table 2 (ReachTarget) and the terrain h_max ablation. Cells read ``ours / paper (ratio)`` where the
 ratio is ours / paper (below 1 is faster than the paper); "n.r." is not reached within the budget.
-PNG learning curves (first-sequence intention return per episode, one line per seed) are written
-next to the report.
+PNG learning curves (first-sequence intention return per episode, one line per seed) and, where
+the run kept its ``metrics.jsonl`` (or ``.gz``), learner diagnostics per lane (mean Q, policy std,
+saturated policy means, Retrace trace coefficient, ...) are written next to the report.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import gzip
 import json
 import pathlib
 import sys
@@ -224,6 +226,66 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
     return written
 
 
+# Learner diagnostics plotted per lane (agent._LEARNER_KEYS); absent keys (older runs) are skipped.
+DIAGNOSTIC_PANELS = (
+    "mean_q",
+    "mean_std",
+    "frac_mean_saturated",
+    "mean_trace",
+    "policy_grad_norm",
+    "kl_mean_to_target",
+)
+
+
+def load_metrics(path: pathlib.Path) -> list[dict]:
+    """Rows of a run's metrics.jsonl or metrics.jsonl.gz ([] when it kept neither)."""
+    for name, opener in (("metrics.jsonl", open), ("metrics.jsonl.gz", gzip.open)):
+        if (path / name).exists():
+            with opener(path / name, "rt") as f:
+                return [json.loads(line) for line in f if line.strip()]
+    return []
+
+
+def diagnostic_series(rows: list[dict], key: str) -> dict[int, list[tuple[int, float]]]:
+    """Per lane, (episodes done, value) of `lane{i}/learner/{key}` over the metrics rows."""
+    series: dict[int, list[tuple[int, float]]] = {}
+    for row in rows:
+        for name, value in row.items():
+            lane, _, rest = name.partition("/")
+            if rest == f"learner/{key}" and lane.startswith("lane"):
+                series.setdefault(int(lane[4:]), []).append((row["episodes"], value))
+    return dict(sorted(series.items()))
+
+
+def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
+    """One PNG of the learner diagnostics over episodes, a panel per key, a line per lane."""
+    rows = load_metrics(run.path)
+    panels = [(k, diagnostic_series(rows, k)) for k in DIAGNOSTIC_PANELS]
+    panels = [(k, s) for k, s in panels if s]
+    if not panels:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(panels), 1, figsize=(6, 1.9 * len(panels)), sharex=True)
+    for ax, (key, series) in zip(list(getattr(axes, "flat", [axes])), panels, strict=True):
+        for lane, pts in series.items():
+            ax.plot(*zip(*pts, strict=True), lw=1, label=f"lane {lane}")
+        ax.set_ylabel(key, fontsize=7)
+    axes_list = list(getattr(axes, "flat", [axes]))
+    axes_list[-1].set_xlabel("episode")
+    axes_list[0].set_title(f"{run.creature} {','.join(run.tasks)}: learner diagnostics")
+    if len(panels[0][1]) <= 12:
+        axes_list[0].legend(fontsize=6, ncol=4)
+    fig.tight_layout()
+    path = out_dir / f"{run.creature}_{run.family}_diagnostics_{run.path.name}.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     runs = [load_run(pathlib.Path(d)) for d in run_dirs]
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -252,6 +314,10 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     for r in runs:
         for png in plot_curves(r, out.parent):
             text.append(f"![{png.stem}]({png.name})")
+    diagnostics = [p for p in (plot_diagnostics(r, out.parent) for r in runs) if p]
+    if diagnostics:
+        text += ["", "## Learner diagnostics", ""]
+        text += [f"![{png.stem}]({png.name})" for png in diagnostics]
     report = "\n".join(text) + "\n"
     out.write_text(report)
     return report
