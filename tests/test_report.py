@@ -55,6 +55,14 @@ def test_table1_cells_show_ours_paper_and_ratio(tmp_path):
     assert pngs == ["daisy4_single_task_walk_forward_a.png", "daisy6_single_task_lift_foot_1_b.png"]
 
 
+def test_a_cell_measured_by_two_runs_shows_both(tmp_path):
+    a = _fake_run(tmp_path, "a", "daisy4", "stand_upright", reach_at=30)
+    b = _fake_run(tmp_path, "b", "daisy4", "stand_upright", reach_at=10_000)
+    text = report.table1([report.load_run(a), report.load_run(b)])
+    assert "25 / <20 (1.25x); n.r. / <20" in text
+    assert "one per run" in text
+
+
 def test_not_reached_and_paper_upper_bound(tmp_path):
     a = _fake_run(tmp_path, "a", "daisy4", "stand_upright", reach_at=10_000)
     text = report.make_report([a], tmp_path / "r.md")

@@ -103,13 +103,16 @@ def table1(runs: Sequence[Run]) -> str:
         head,
         "|" + "---|" * (len(TABLE1_COLUMNS) + 2),
     ]
+    repeated = False
     for c in creatures:
         row = [c]
         for task in TABLE1_COLUMNS:
-            run = next((r for r in single if r.creature == c and task in r.single_task_cells), None)
-            agg = _agg_task(run, task) if run else None
+            aggs = [_agg_task(r, task) for r in single if r.creature == c]
+            aggs = [a for a in aggs if a]  # one per run that measured this cell
             ref = paper.paper_episodes(c, task)
-            row.append(cell(agg["episodes_to_threshold"], ref) if agg else f"— / {ref or '—'}")
+            repeated |= len(aggs) > 1
+            cells = [cell(a["episodes_to_threshold"], ref) for a in aggs]
+            row.append("; ".join(cells) if cells else f"— / {ref or '—'}")
         run = next(
             (r for r in single if r.creature == c and "walk_forward" in r.single_task_cells), None
         )
@@ -118,6 +121,11 @@ def table1(runs: Sequence[Run]) -> str:
         ref_v = paper.TABLE1_WALK_FORWARD_VELOCITY.get(c)
         row.append(f"{'—' if vel is None else f'{vel:.2f}'} / {ref_v if ref_v else '—'}")
         lines.append("| " + " | ".join(row) + " |")
+    if repeated:
+        lines += [
+            "",
+            "Cells with several values (`;`): one per run, in the order of the Runs table.",
+        ]
     return "\n".join(lines) + "\n"
 
 
