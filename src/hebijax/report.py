@@ -284,7 +284,7 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
         ax.set_ylabel(key, fontsize=7)
     axes_list = list(getattr(axes, "flat", [axes]))
     axes_list[-1].set_xlabel("episode")
-    axes_list[0].set_title(f"{run.creature} {','.join(run.tasks)}: learner diagnostics")
+    axes_list[0].set_title(f"{run.creature} {','.join(run.tasks)}: learner diagnostics", fontsize=8)
     if len(panels[0][1]) <= 12:
         axes_list[0].legend(fontsize=6, ncol=4)
     fig.tight_layout()
