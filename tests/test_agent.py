@@ -217,10 +217,44 @@ def test_learner_target_updates(target_update):
     np.testing.assert_array_equal(s3.learner_step, 3)
 
 
+def test_trust_region_weights_fixed_or_adapted():
+    """Fixed weights stay; with epsilons each weight moves by exactly one dual step per update."""
+    env = _synthetic_env()
+    base = dataclasses.replace(
+        CFG, scheduler="sac_u", policy_kl_mean_weight=0.5, policy_kl_std_weight=2.0
+    )
+    adapted = dataclasses.replace(
+        base, policy_kl_mean_epsilon=1e-9, policy_kl_std_epsilon=1e9, policy_kl_dual_rate=0.1
+    )
+    for cfg in (base, adapted):
+        parts = agent.build(cfg, env)
+        state = jax.tree.map(
+            lambda x: x[0], agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
+        )
+        act = jax.jit(lambda s, parts=parts: agent.act_step(parts, s)[0])
+        for _ in range(20):
+            state = act(state)
+        update = jax.jit(lambda s, parts=parts: agent.learner_update(parts, s))
+        s1, m1 = update(state)
+        s2, _ = update(s1)
+        np.testing.assert_allclose(m1["kl_mean_weight"], 0.5)  # the weight the update used
+        if cfg is base:
+            np.testing.assert_allclose(s2.kl_weight, [0.5, 2.0])
+        else:
+            # update 1: the policy equals its target copy, KL = 0: both clip(0 / eps - 1) = -1;
+            # update 2: the policy has moved, KL_mean >> 1e-9 (+1), KL_std << 1e9 (-1)
+            np.testing.assert_allclose(
+                s1.kl_weight, [0.5 * np.exp(-0.1), 2.0 * np.exp(-0.1)], rtol=1e-6
+            )
+            np.testing.assert_allclose(s2.kl_weight, [0.5, 2.0 * np.exp(-0.2)], rtol=1e-6)
+
+
 @pytest.mark.parametrize(
     "field, value",
     [
         ("batch_size", 0),
+        ("policy_kl_mean_weight", -1.0),
+        ("policy_kl_std_epsilon", 0.0),
         ("scheduler", "sac_x"),
         ("discount", 1.0),
         ("target_update", "soft"),
@@ -233,6 +267,11 @@ def test_learner_target_updates(target_update):
 def test_config_errors_name_field_and_value(field, value):
     with pytest.raises(ValueError, match=f"AgentConfig.{field}="):
         agent.AgentConfig(**{field: value}).validate()
+
+
+def test_an_adapted_trust_region_needs_an_initial_weight():
+    with pytest.raises(ValueError, match="AgentConfig.policy_kl_mean_weight=0.0.*epsilon is set"):
+        agent.AgentConfig(policy_kl_mean_epsilon=0.1).validate()
 
 
 @pytest.mark.parametrize(

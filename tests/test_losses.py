@@ -187,6 +187,16 @@ def test_policy_loss_kl_trust_region_hand():
     np.testing.assert_allclose(aux0["kl_mean_to_target"], 0.125, rtol=1e-6)
 
 
+def test_adapt_kl_weight_hand():
+    # KL 3x epsilon: clip(3 - 1) = 1 -> 2 * e^0.01; KL half epsilon: -0.5 -> 2 * e^-0.005
+    np.testing.assert_allclose(losses.adapt_kl_weight(2.0, 0.3, 0.1, 0.01), 2 * np.exp(0.01))
+    np.testing.assert_allclose(losses.adapt_kl_weight(2.0, 0.05, 0.1, 0.01), 2 * np.exp(-0.005))
+    # at epsilon it stays; no epsilon: fixed; the range bounds it
+    np.testing.assert_allclose(losses.adapt_kl_weight(2.0, 0.1, 0.1, 0.01), 2.0, rtol=1e-6)
+    assert losses.adapt_kl_weight(2.0, 50.0, None, 0.01) == 2.0
+    np.testing.assert_allclose(losses.adapt_kl_weight(1e4, 9.0, 0.1, 0.5), 1e4)
+
+
 def test_target_updates():
     online, target = {"a": jnp.ones(3)}, {"a": jnp.zeros(3)}
     kept = losses.hard_target_update(online, target, jnp.array(999), 1000)

@@ -110,6 +110,8 @@ DIAGNOSTIC_MEANS = (
     "frac_mean_saturated",
     "kl_mean_to_target",
     "kl_std_to_target",
+    "kl_mean_weight",
+    "kl_std_weight",
     "policy_grad_norm",
     "critic_grad_norm",
 )

@@ -69,6 +69,12 @@ class AgentConfig:
     # std parts (losses.decoupled_gaussian_kl); 0, 0 is the seed's plain SVG(0) (Finding 5).
     policy_kl_mean_weight: float = 0.0
     policy_kl_std_weight: float = 0.0
+    # With an epsilon, that part's weight is a per-lane multiplier that starts at the weight above
+    # and adapts so the KL to the last target copy stays near epsilon (nats, summed over actions):
+    # w <- w * exp(rate * clip(KL / epsilon - 1, -1, 1)) every update (losses.adapt_kl_weight).
+    policy_kl_mean_epsilon: float | None = None
+    policy_kl_std_epsilon: float | None = None
+    policy_kl_dual_rate: float = 0.01
     target_update: str = "hard"  # "hard" copy every period, or "polyak"
     target_update_period: int = 1000  # learner steps [SACX-T]
     polyak_tau: float = 0.005
@@ -112,6 +118,18 @@ class AgentConfig:
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
         for name in ["policy_kl_mean_weight", "policy_kl_std_weight"]:
             _require(self, name, getattr(self, name) >= 0, ">= 0")
+        for part in ["mean", "std"]:
+            eps = getattr(self, f"policy_kl_{part}_epsilon")
+            _require(self, f"policy_kl_{part}_epsilon", eps is None or eps > 0, "None or > 0")
+            if eps is not None:
+                weight = getattr(self, f"policy_kl_{part}_weight")
+                _require(
+                    self,
+                    f"policy_kl_{part}_weight",
+                    weight > 0,
+                    f"> 0 (the initial multiplier) when policy_kl_{part}_epsilon is set",
+                )
+        _require(self, "policy_kl_dual_rate", self.policy_kl_dual_rate > 0, "> 0")
         _require(self, "discount", 0 <= self.discount < 1, "in [0, 1)")
         _require(self, "retrace_lambda", 0 <= self.retrace_lambda <= 1, "in [0, 1]")
         _require(self, "polyak_tau", 0 < self.polyak_tau <= 1, "in (0, 1]")
@@ -200,6 +218,7 @@ class TrainState:
     env_state: Any
     actor: ActorCarry
     reward_index: jax.Array  # [K] int32, the env reward channel each intention learns from
+    kl_weight: jax.Array  # [2] float32, trust-region weights (mean, std), adapted when epsilons set
     learner_step: jax.Array  # [] int32, learner updates done
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
@@ -306,6 +325,7 @@ def _init_lane(parts: Parts, key: jax.Array, reward_index: jax.Array) -> TrainSt
         env_state=env_state,
         actor=actor,
         reward_index=reward_index.astype(jnp.int32),
+        kl_weight=jnp.array([c.policy_kl_mean_weight, c.policy_kl_std_weight], jnp.float32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
@@ -442,8 +462,20 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         k_pi,
         c.entropy_alpha,
         target_policy=st.target_policy,
-        kl_mean_weight=c.policy_kl_mean_weight,
-        kl_std_weight=c.policy_kl_std_weight,
+        kl_mean_weight=st.kl_weight[0],
+        kl_std_weight=st.kl_weight[1],
+    )
+    used_kl_weight = st.kl_weight
+    kl_weight = jnp.stack(
+        [
+            losses.adapt_kl_weight(w, aux_pi[f"kl_{p}_to_target"], eps, c.policy_kl_dual_rate)
+            for w, p, eps in zip(
+                st.kl_weight,
+                ("mean", "std"),
+                (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon),
+                strict=True,
+            )
+        ]
     )
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
@@ -462,6 +494,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         target_critic=t_q,
         policy_opt=policy_opt,
         critic_opt=critic_opt,
+        kl_weight=kl_weight,
         learner_step=step,
         key=jax.random.key_data(key),
     )
@@ -474,6 +507,8 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         "frac_mean_saturated": aux_pi["frac_mean_saturated"],
         "kl_mean_to_target": aux_pi["kl_mean_to_target"],
         "kl_std_to_target": aux_pi["kl_std_to_target"],
+        "kl_mean_weight": used_kl_weight[0],  # the weights this update's loss used
+        "kl_std_weight": used_kl_weight[1],
         "policy_grad_norm": optax.global_norm(grad_pi),
         "critic_grad_norm": optax.global_norm(grad_q),
     }
@@ -490,6 +525,8 @@ _LEARNER_KEYS = (
     "frac_mean_saturated",
     "kl_mean_to_target",
     "kl_std_to_target",
+    "kl_mean_weight",
+    "kl_std_weight",
     "policy_grad_norm",
     "critic_grad_norm",
 )

@@ -128,6 +128,23 @@ def policy_loss(
     }
 
 
+# Bounds of an adapted trust-region weight (keeps exp updates finite; far outside any use).
+KL_WEIGHT_RANGE = (1e-4, 1e4)
+
+
+def adapt_kl_weight(
+    weight: jax.Array, kl: jax.Array, epsilon: float | None, rate: float
+) -> jax.Array:
+    """One dual step: weight * exp(rate * clip(kl / epsilon - 1, -1, 1)) within KL_WEIGHT_RANGE.
+
+    The weight grows while the KL exceeds epsilon and shrinks below it (at most by e^rate per
+    step); epsilon None keeps the weight fixed."""
+    if epsilon is None:
+        return weight
+    step = rate * jnp.clip(jax.lax.stop_gradient(kl) / epsilon - 1.0, -1.0, 1.0)
+    return jnp.clip(weight * jnp.exp(step), *KL_WEIGHT_RANGE)
+
+
 def hard_target_update(online: Params, target: Params, step: jax.Array, period: int) -> Params:
     """theta' <- theta when step % period == 0 (step counts learner updates done, from 1)."""
     copy = jnp.equal(jnp.mod(step, period), 0)
