@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from hebijax import sharding
+from hebijax.sacx import agent
 
 SCRIPT = textwrap.dedent(
     """
@@ -101,20 +102,7 @@ SCRIPT = textwrap.dedent(
 # the 4-partition program's loss reductions slightly differently from the 1-device one; measured:
 # policy_loss of a few lanes differs by 1 ulp (1.9e-9) while every state leaf and every per-step
 # record is bitwise equal (a 1-device mesh is bitwise equal everywhere).
-DIAGNOSTIC_MEANS = (
-    "critic_loss",
-    "policy_loss",
-    "mean_q",
-    "mean_std",
-    "mean_trace",
-    "frac_mean_saturated",
-    "kl_mean_to_target",
-    "kl_std_to_target",
-    "kl_mean_weight",
-    "kl_std_weight",
-    "policy_grad_norm",
-    "critic_grad_norm",
-)
+DIAGNOSTIC_MEANS = agent.LEARNER_DIAGNOSTICS
 
 
 @pytest.fixture(scope="module")

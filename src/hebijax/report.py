@@ -234,7 +234,7 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
     return written
 
 
-# Learner diagnostics plotted per lane (agent._LEARNER_KEYS); absent keys (older runs) are skipped.
+# Per-lane learner diagnostics to plot (agent.LEARNER_DIAGNOSTICS); keys a run lacks are skipped.
 DIAGNOSTIC_PANELS = (
     "mean_q",
     "mean_std",
@@ -277,12 +277,14 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(panels), 1, figsize=(6, 1.9 * len(panels)), sharex=True)
-    for ax, (key, series) in zip(list(getattr(axes, "flat", [axes])), panels, strict=True):
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(6, 1.9 * len(panels)), sharex=True, squeeze=False
+    )
+    axes_list = list(axes[:, 0])
+    for ax, (key, series) in zip(axes_list, panels, strict=True):
         for lane, pts in series.items():
             ax.plot(*zip(*pts, strict=True), lw=1, label=f"lane {lane}")
         ax.set_ylabel(key, fontsize=7)
-    axes_list = list(getattr(axes, "flat", [axes]))
     axes_list[-1].set_xlabel("episode")
     axes_list[0].set_title(f"{run.creature} {','.join(run.tasks)}: learner diagnostics", fontsize=8)
     if len(panels[0][1]) <= 12:

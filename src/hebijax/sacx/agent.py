@@ -516,7 +516,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
 
 
 # Learner diagnostics averaged over a chunk's updates (never fed back into the state).
-_LEARNER_KEYS = (
+LEARNER_DIAGNOSTICS = (
     "critic_loss",
     "policy_loss",
     "mean_q",
@@ -544,7 +544,7 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
     def body(_, carry):
         s, a = carry
         s, m = over_lanes(parts.config, lambda x: learner_update(parts, x))(s)
-        a = {k: a[k] + m[k] for k in _LEARNER_KEYS} | {"count": a["count"] + 1}
+        a = {k: a[k] + m[k] for k in LEARNER_DIAGNOSTICS} | {"count": a["count"] + 1}
         return s, a
 
     return jax.lax.fori_loop(0, n, body, (st, acc))
@@ -568,7 +568,7 @@ def make_train_chunk(
     `key` is folded into every lane's own key (so lane i alone equals lane i in a batch). The
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
-    [E] scalars: the `_LEARNER_KEYS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
+    [E] scalars: the `LEARNER_DIAGNOSTICS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
     mean_trace, frac_mean_saturated, kl_mean/std_to_target, policy/critic_grad_norm; means over this
     chunk's updates, 0 if none), updates (this chunk), learner_steps, env_steps,
     learner_steps_per_env_step (setting).
@@ -583,12 +583,14 @@ def make_train_chunk(
         fold = jax.vmap(lambda k: jax.random.key_data(jax.random.fold_in(_key(k), salt)))
         state = state.replace(key=fold(state.key))
         e = state.env_steps.shape[0]
-        acc = {k: jnp.zeros((e,)) for k in _LEARNER_KEYS} | {"count": jnp.zeros((), jnp.int32)}
+        acc = {k: jnp.zeros((e,)) for k in LEARNER_DIAGNOSTICS} | {
+            "count": jnp.zeros((), jnp.int32)
+        }
         step = lambda carry, x: _chunk_step(parts, carry, x)
         (state, acc), records = jax.lax.scan(step, (state, acc), None, length=num_steps)
         records = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), records)  # [E, N, ...]
         count = acc["count"]
-        learner = {k: acc[k] / jnp.maximum(count, 1) for k in _LEARNER_KEYS}
+        learner = {k: acc[k] / jnp.maximum(count, 1) for k in LEARNER_DIAGNOSTICS}
         learner |= {
             "updates": jnp.full((e,), count),
             "learner_steps": state.learner_step,
