@@ -80,6 +80,37 @@ def test_cli_writes_one_frame_per_control_step(tiny_run, tmp_path, capsys):
     assert not np.array_equal(frames[0], frames[-1])  # the robot moved
 
 
+def test_torso_tilt_hand_values():
+    c, s = np.cos(0.3 / 2), np.sin(0.3 / 2)
+    qpos = np.zeros((4, 7))
+    qpos[0, 3] = 1.0  # identity: upright
+    qpos[1, 3:7] = (c, s, 0.0, 0.0)  # 0.3 rad about x (roll)
+    qpos[2, 3:7] = (c, 0.0, s, 0.0)  # 0.3 rad about y (pitch)
+    qpos[3, 3:7] = (c, 0.0, 0.0, s)  # 0.3 rad about z (yaw): no tilt
+    np.testing.assert_allclose(render.torso_tilt(qpos), [0.0, 0.3, 0.3, 0.0], atol=1e-7)
+
+
+def test_sheet_indices_spread_first_to_last():
+    assert render.sheet_indices(20, 5) == [0, 5, 10, 14, 19]
+    assert render.sheet_indices(3, 6) == [0, 1, 2]
+    assert render.sheet_indices(400, 1) == [0]
+
+
+def test_cli_png_in_video_mode_writes_a_contact_sheet(tiny_run, tmp_path, capsys):
+    out = tmp_path / "sheet.png"
+    argv = ["--workdir", str(tiny_run), "--task", TASK, "--out", str(out), "--frames", "3"]
+    rc = render.main([*argv, "--steps", str(STEPS), "--width", "160", "--height", "120"])
+    assert rc == 0, capsys.readouterr().err
+    assert f"wrote {out}" in capsys.readouterr().out
+    import mediapy
+
+    image = mediapy.read_image(out)
+    # 3 panels of 2.6 x 2.6 inches at 100 dpi: 780 x 260 pixels.
+    assert image.shape[:2] == (260, 780) and image.std() > 5.0
+    assert render.main([*argv[:-1], "0"]) == 2
+    assert "--frames=0" in capsys.readouterr().err
+
+
 def test_write_frames_falls_back_to_png_without_encoder(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(render, "find_ffmpeg", lambda: None)
     frames = np.random.default_rng(0).integers(0, 256, (3, 8, 12, 3), dtype=np.uint8)

@@ -267,6 +267,9 @@ def test_experiment_family_runs_one_tiny_chunk(spec, tmp_path):
     rows = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
     cfg = json.loads((tmp_path / "config.json").read_text())
     assert {s["task"] for r in rows for s in r["sequences"]} <= set(cfg["tasks"].split(","))
+    for seq in (s for r in rows for s in r["sequences"]):
+        tilt = seq["max_abs_roll_pitch"]  # rad; a pass needs <= 0.4 throughout
+        assert 0.0 <= tilt <= np.pi and (tilt <= 0.4 or not seq["success"]), seq
 
 
 def test_task_per_lane_runs_each_task_as_its_own_cell(tmp_path):

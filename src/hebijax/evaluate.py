@@ -34,7 +34,9 @@ class SequenceRecord:
 
     episode: 1-based episode count of the lane; sequence: 0 (first) or 1; task: the intention that
     ran; reward: its accumulated intention reward; success: the task's criterion on privileged
-    state; metric: the task's physical measure (e.g. mean speed along the walk direction, m/s).
+    state; metric: the task's physical measure (e.g. mean speed along the walk direction, m/s);
+    max_abs_roll_pitch: the larger of max |roll| and max |pitch| over the sequence (rad; the
+    success test's attitude bound is 0.4), None in records written before it was kept.
     """
 
     episode: int
@@ -43,6 +45,7 @@ class SequenceRecord:
     reward: float
     success: bool
     metric: float
+    max_abs_roll_pitch: float | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,7 +152,15 @@ def write_results(path: pathlib.Path, lanes: Sequence[dict], meta: dict) -> dict
 def records_from_rows(rows: Sequence[dict], lane: int) -> list[SequenceRecord]:
     """A lane's records from ``episodes.jsonl`` rows (``hebijax.train`` writes them)."""
     return [
-        SequenceRecord(r["episode"], i, s["task"], s["reward"], s["success"], s["metric"])
+        SequenceRecord(
+            r["episode"],
+            i,
+            s["task"],
+            s["reward"],
+            s["success"],
+            s["metric"],
+            s.get("max_abs_roll_pitch"),
+        )
         for r in rows
         if r["lane"] == lane
         for i, s in enumerate(r["sequences"])

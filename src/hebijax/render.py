@@ -3,6 +3,8 @@
     python -m hebijax.render --creature NAME --out FILE.png            # a still, default pose
     python -m hebijax.render --workdir DIR --task T --out FILE.mp4 \
         [--lane L] [--steps N] [--width W --height H] [--seed S]       # a trained policy
+    python -m hebijax.render --workdir DIR --task T --out FILE.png [--frames F] ...
+                                                  # its contact sheet: F frames, tilt and reward
 
 Shape letters: T control steps rendered, Q = nq (qpos size), H, W image height and width.
 
@@ -14,7 +16,9 @@ jitted scan; each control step's qpos is copied into a host `mujoco.MjData` and 
 `mujoco.Renderer` with a camera tracking the torso (shadows and reflections off: software
 rasterisation on CPU). The video plays in real time (fps = 1 / control_dt = 40) and is written
 with mediapy through an ffmpeg binary (PATH, else the `imageio-ffmpeg` package); without one the
-frames are written as PNGs into a folder and a message says so.
+frames are written as PNGs into a folder and a message says so. An output ending in ``.png``
+gives a contact sheet instead: F evenly spaced frames, each titled with its time, the torso's
+tilt from vertical (simulator state: a diagnosis aid, not an observation) and the task reward.
 
 The OpenGL backend is chosen before MuJoCo is imported: `MUJOCO_GL` if set, else the first of
 egl, osmesa that can make a context (probed in a subprocess); if none works the command stops
@@ -288,6 +292,46 @@ def render_rollout(exp, traj: dict, width: int = 320, height: int = 240):
     return frames
 
 
+def torso_tilt(qpos):
+    """Angle (rad) [T] between the torso's z axis and the world's z axis, from the free joint's
+    quaternion qpos[:, 3:7] = (w, x, y, z): cos(tilt) = 1 - 2 (x^2 + y^2)."""
+    import numpy as np
+
+    x, y = qpos[:, 4], qpos[:, 5]
+    return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
+
+
+def sheet_indices(num_steps: int, num_frames: int) -> list[int]:
+    """`num_frames` control steps evenly spaced over [0, num_steps - 1], first and last included."""
+    import numpy as np
+
+    n = min(num_frames, num_steps)
+    return [int(i) for i in np.linspace(0, num_steps - 1, n).round()]
+
+
+def contact_sheet(frames, traj: dict, control_dt: float, num_frames: int, title: str = ""):
+    """A matplotlib figure of `num_frames` frames in a row, each titled "t, tilt, reward"."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    idx = sheet_indices(len(frames), num_frames)
+    tilt = torso_tilt(traj["qpos"])
+    fig, axes = plt.subplots(1, len(idx), figsize=(2.6 * len(idx), 2.6), squeeze=False)
+    for ax, t in zip(axes[0], idx, strict=True):
+        ax.imshow(frames[t])
+        ax.set_title(
+            f"t={(t + 1) * control_dt:.2f} s\ntilt {tilt[t]:.2f} rad, r {traj['reward'][t]:.2f}",
+            fontsize=8,
+        )
+        ax.axis("off")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def find_ffmpeg() -> str | None:
     """An ffmpeg binary: on PATH, else the one shipped by the `imageio-ffmpeg` package."""
     found = shutil.which("ffmpeg")
@@ -334,12 +378,16 @@ def render_policy(
     width: int = 320,
     height: int = 240,
     seed: int = 0,
+    num_frames: int = 6,
 ) -> pathlib.Path:
-    """Video of lane `lane`'s deterministic policy for `task` (see the module docstring).
+    """Video of lane `lane`'s deterministic policy for `task` (see the module docstring), or its
+    contact sheet of `num_frames` frames when `out` ends in .png.
 
-    Returns the video path, or the PNG folder when no encoder is present. Raises RenderError for
-    an unknown task or lane, or a workdir without config.json or checkpoint.
+    Returns the path written (the PNG folder when no video encoder is present). Raises
+    RenderError for an unknown task or lane, or a workdir without config.json or checkpoint.
     """
+    if not (isinstance(num_frames, int) and num_frames >= 1):
+        raise RenderError(f"--frames={num_frames!r}: must be an integer >= 1")
     choose_gl_backend()
     workdir = pathlib.Path(workdir)
     lane = _check_request(workdir, _read_config(workdir), task, lane, steps, (width, height))
@@ -347,6 +395,12 @@ def render_policy(
     n = exp.env_config.episode_steps if steps is None else steps
     traj = rollout(exp, lane_policy(state, lane), task, n, seed, lane)
     frames = render_rollout(exp, traj, width, height)
+    if pathlib.Path(out).suffix.lower() == ".png":
+        title = f"{workdir.name}: {task}, lane {lane}, reset seed {seed}"
+        fig = contact_sheet(frames, traj, exp.env_config.control_dt, num_frames, title)
+        pathlib.Path(out).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(out, dpi=100)
+        return pathlib.Path(out)
     return write_frames(frames, out, fps=1.0 / exp.env_config.control_dt)
 
 
@@ -359,7 +413,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--creature", help="still mode: a name from hebijax.creatures.names()")
     parser.add_argument("--workdir", help="video mode: a hebijax.train workdir")
     parser.add_argument("--task", help="video mode: one of the run's tasks")
-    parser.add_argument("--out", required=True, help="output .png (still) or .mp4 (video)")
+    parser.add_argument(
+        "--out",
+        required=True,
+        help="output .png (still; with --workdir a contact sheet) or .mp4 (video)",
+    )
     parser.add_argument(
         "--lane",
         type=int,
@@ -372,6 +430,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--height", type=int, default=None, help="360 (still) / 240 (video)")
     parser.add_argument("--h-max", type=float, default=0.1, help="pedestal height bound (m)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--frames", type=int, default=6, help="contact sheet: frames (6)")
     args = parser.parse_args(argv)
     if (args.creature is None) == (args.workdir is None):
         parser.error("give either --creature NAME (a still) or --workdir DIR --task T (a video)")
@@ -394,7 +453,15 @@ def main(argv: list[str] | None = None) -> int:
 def _main_video(args, backend: str) -> int:
     width, height = args.width or 320, args.height or 240
     path = render_policy(
-        args.workdir, args.task, args.out, args.lane, args.steps, width, height, args.seed
+        args.workdir,
+        args.task,
+        args.out,
+        args.lane,
+        args.steps,
+        width,
+        height,
+        args.seed,
+        args.frames,
     )
     print(f"wrote {path} ({width}x{height}, MUJOCO_GL={backend})")
     return 0

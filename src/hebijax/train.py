@@ -166,7 +166,13 @@ def episode_rows(new: dict[int, list[evaluate.SequenceRecord]]) -> list[dict]:
         for ep in sorted({r.episode for r in recs}):
             seqs = sorted((r for r in recs if r.episode == ep), key=lambda r: r.sequence)
             sequences = [
-                {"task": r.task, "reward": r.reward, "success": r.success, "metric": r.metric}
+                {
+                    "task": r.task,
+                    "reward": r.reward,
+                    "success": r.success,
+                    "metric": r.metric,
+                    "max_abs_roll_pitch": r.max_abs_roll_pitch,
+                }
                 for r in seqs
             ]
             rows.append({"lane": lane, "episode": ep, "sequences": sequences})
