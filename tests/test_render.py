@@ -80,6 +80,18 @@ def test_cli_writes_one_frame_per_control_step(tiny_run, tmp_path, capsys):
     assert not np.array_equal(frames[0], frames[-1])  # the robot moved
 
 
+def test_sampled_rollout_is_seeded_and_differs_from_the_mean(restored):
+    exp, state, _ = restored
+    policy = render.lane_policy(state, 0)
+    mean = render.rollout(exp, policy, TASK, STEPS)
+    a = render.rollout(exp, policy, TASK, STEPS, seed=3, sample=True)
+    b = render.rollout(exp, policy, TASK, STEPS, seed=3, sample=True)
+    c = render.rollout(exp, policy, TASK, STEPS, seed=4, sample=True)
+    np.testing.assert_array_equal(a["qpos"], b["qpos"])  # same key: same noise
+    assert np.abs(a["qpos"] - c["qpos"]).max() > 1e-6  # other key: other noise
+    assert np.abs(a["qpos"] - mean["qpos"]).max() > 1e-6  # std >= 0.3: not the mean
+
+
 def test_torso_tilt_hand_values():
     c, s = np.cos(0.3 / 2), np.sin(0.3 / 2)
     qpos = np.zeros((4, 7))

@@ -201,11 +201,12 @@ def lane_policy(state, lane: int):
     return jax.tree.map(lambda x: x[lane], state.policy)
 
 
-def rollout_fn(exp, task: str, steps: int, lane: int = 0):
+def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
     """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
     task, geom_pos [T, G, 3] of the terrain after each step (the periodic pedestal field follows
     the robot), target [2] world-frame ReachTarget target):
-    the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan).
+    the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan), or
+    with `sample` the behaviour policy a = clip(μ + σ ε, -1, 1), ε ~ N(0, I) drawn from `key`.
     `lane` picks the intention order (a task-per-lane run has one intention per lane)."""
     import jax
     import jax.numpy as jnp
@@ -217,30 +218,33 @@ def rollout_fn(exp, task: str, steps: int, lane: int = 0):
     nets = agent.build(exp.agent_config, exp.env_fns).nets
 
     def run(params, key):
-        env_state, obs = exp.env_fns.reset(key)
+        reset_key, noise_key = jax.random.split(key)
+        env_state, obs = exp.env_fns.reset(reset_key)
 
-        def body(carry, _):
+        def body(carry, step_key):
             env_state, obs = carry
-            mean, _ = nets.policy_apply(params, obs)  # [K, A]
-            action = jnp.clip(mean[k], -1.0, 1.0)  # [A]
+            mean, std = nets.policy_apply(params, obs)  # [K, A] each
+            noise = jax.random.normal(step_key, mean[k].shape) if sample else 0.0
+            action = jnp.clip(mean[k] + std[k] * noise, -1.0, 1.0)  # [A]
             env_state, obs, rewards, _ = exp.env_fns.step(env_state, action)
             out = (env_state.data.qpos, rewards[channel], env_state.model_fields["geom_pos"])
             return (env_state, obs), out
 
-        (last, _), (qpos, reward, geom_pos) = jax.lax.scan(
-            body, (env_state, obs), None, length=steps
-        )
+        step_keys = jax.random.split(noise_key, steps)
+        (last, _), (qpos, reward, geom_pos) = jax.lax.scan(body, (env_state, obs), step_keys)
         return qpos, reward, geom_pos, last.target
 
     return jax.jit(run)
 
 
-def rollout(exp, policy, task: str, steps: int, seed: int = 0, lane: int = 0) -> dict:
+def rollout(
+    exp, policy, task: str, steps: int, seed: int = 0, lane: int = 0, sample: bool = False
+) -> dict:
     """`rollout_fn` run once from key `seed`, as host arrays: qpos, reward, geom_pos, target."""
     import jax
     import numpy as np
 
-    out = rollout_fn(exp, task, steps, lane)(policy, jax.random.key(seed))
+    out = rollout_fn(exp, task, steps, lane, sample)(policy, jax.random.key(seed))
     return dict(zip(("qpos", "reward", "geom_pos", "target"), map(np.asarray, out), strict=True))
 
 
@@ -379,6 +383,7 @@ def render_policy(
     height: int = 240,
     seed: int = 0,
     num_frames: int = 6,
+    sample: bool = False,
 ) -> pathlib.Path:
     """Video of lane `lane`'s deterministic policy for `task` (see the module docstring), or its
     contact sheet of `num_frames` frames when `out` ends in .png.
@@ -393,10 +398,11 @@ def render_policy(
     lane = _check_request(workdir, _read_config(workdir), task, lane, steps, (width, height))
     exp, state, _ = restore_run(workdir)
     n = exp.env_config.episode_steps if steps is None else steps
-    traj = rollout(exp, lane_policy(state, lane), task, n, seed, lane)
+    traj = rollout(exp, lane_policy(state, lane), task, n, seed, lane, sample)
     frames = render_rollout(exp, traj, width, height)
     if pathlib.Path(out).suffix.lower() == ".png":
-        title = f"{workdir.name}: {task}, lane {lane}, reset seed {seed}"
+        policy = "sampled (behaviour) policy" if sample else "mean policy"
+        title = f"{workdir.name}: {task}, lane {lane}, {policy}, seed {seed}"
         fig = contact_sheet(frames, traj, exp.env_config.control_dt, num_frames, title)
         pathlib.Path(out).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out, dpi=100)
@@ -431,6 +437,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--h-max", type=float, default=0.1, help="pedestal height bound (m)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--frames", type=int, default=6, help="contact sheet: frames (6)")
+    parser.add_argument(
+        "--sample",
+        action="store_true",
+        help="video mode: sample actions as the actor does (default: the mean action)",
+    )
     args = parser.parse_args(argv)
     if (args.creature is None) == (args.workdir is None):
         parser.error("give either --creature NAME (a still) or --workdir DIR --task T (a video)")
@@ -462,6 +473,7 @@ def _main_video(args, backend: str) -> int:
         height,
         args.seed,
         args.frames,
+        args.sample,
     )
     print(f"wrote {path} ({width}x{height}, MUJOCO_GL={backend})")
     return 0
