@@ -7,6 +7,7 @@ MJX lives only here (and in the toy env itself). Each chunk function compiles on
 import dataclasses
 import time
 
+import chex
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -217,6 +218,32 @@ def test_learner_target_updates(target_update):
     np.testing.assert_array_equal(s3.learner_step, 3)
 
 
+def test_policy_delay_keeps_policy_and_adam_state_until_its_step():
+    """policy_delay_steps=2: updates 1-2 train the critic only; update 3 moves the policy, and
+    its Adam state is then exactly that of a first Adam step (count 1)."""
+    env = _synthetic_env()
+    cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_delay_steps=2)
+    parts = agent.build(cfg, env)
+    state = jax.tree.map(
+        lambda x: x[0], agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
+    )
+    act = jax.jit(lambda s: agent.act_step(parts, s)[0])
+    for _ in range(20):
+        state = act(state)
+    update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
+    w = lambda p: p["torso"]["layers"][0]["w"]
+    s1 = update(state)
+    s2 = update(s1)
+    s3 = update(s2)
+    for s in (s1, s2):
+        np.testing.assert_array_equal(w(s.policy), w(state.policy))
+        chex.assert_trees_all_equal(s.policy_opt, state.policy_opt)
+    assert not np.array_equal(w(s1.critic), w(state.critic))  # the critic learns from update 1
+    assert not np.array_equal(w(s3.policy), w(state.policy))
+    counts = [x for x in jax.tree.leaves(s3.policy_opt) if x.dtype == jnp.int32]
+    assert counts and all(int(x) == 1 for x in counts)  # Adam's count: one policy step so far
+
+
 def test_trust_region_weights_fixed_or_adapted():
     """Fixed weights stay; with epsilons each weight moves by exactly one dual step per update."""
     env = _synthetic_env()
@@ -262,6 +289,7 @@ def test_trust_region_weights_fixed_or_adapted():
         ("retrace_lambda", 1.5),
         ("grad_clip_norm", -1.0),
         ("critic_torso", ()),
+        ("policy_delay_steps", -1),
     ],
 )
 def test_config_errors_name_field_and_value(field, value):

@@ -75,6 +75,10 @@ class AgentConfig:
     policy_kl_mean_epsilon: float | None = None
     policy_kl_std_epsilon: float | None = None
     policy_kl_dual_rate: float = 0.01
+    # Critic warm-up: the first `policy_delay_steps` learner steps update the critic only (the
+    # policy and its Adam state stay as initialised, so Adam's bias correction starts afresh at
+    # the first policy step). 0 is the seed's joint start (Finding 6 probes a delay).
+    policy_delay_steps: int = 0
     target_update: str = "hard"  # "hard" copy every period, or "polyak"
     target_update_period: int = 1000  # learner steps [SACX-T]
     polyak_tau: float = 0.005
@@ -130,6 +134,12 @@ class AgentConfig:
                     f"> 0 (the initial multiplier) when policy_kl_{part}_epsilon is set",
                 )
         _require(self, "policy_kl_dual_rate", self.policy_kl_dual_rate > 0, "> 0")
+        _require(
+            self,
+            "policy_delay_steps",
+            isinstance(self.policy_delay_steps, int) and self.policy_delay_steps >= 0,
+            "an int >= 0",
+        )
         _require(self, "discount", 0 <= self.discount < 1, "in [0, 1)")
         _require(self, "retrace_lambda", 0 <= self.retrace_lambda <= 1, "in [0, 1]")
         _require(self, "polyak_tau", 0 < self.polyak_tau <= 1, "in (0, 1]")
@@ -480,6 +490,10 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
     critic, policy = optax.apply_updates(st.critic, upd_q), optax.apply_updates(st.policy, upd_pi)
+    if c.policy_delay_steps > 0:  # critic warm-up: keep the policy and its optimiser state
+        active = st.learner_step >= c.policy_delay_steps
+        keep = lambda new, old: jax.tree.map(lambda n, o: jnp.where(active, n, o), new, old)
+        policy, policy_opt = keep(policy, st.policy), keep(policy_opt, st.policy_opt)
     step = st.learner_step + 1
     if c.target_update == "hard":
         t_pi = losses.hard_target_update(policy, st.target_policy, step, c.target_update_period)
