@@ -187,18 +187,24 @@ def _synthetic_env():
     return EnvFns(reset, step, 2, 1, 2, 20, 10)
 
 
+def _filled_lane(cfg, env):
+    """(parts, one lane's state after 20 act steps: 2 stored segments, so sampling is valid)."""
+    parts = agent.build(cfg, env)
+    state = jax.tree.map(
+        lambda x: x[0], agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
+    )
+    act = jax.jit(lambda s: agent.act_step(parts, s)[0])
+    for _ in range(20):
+        state = act(state)
+    return parts, state
+
+
 @pytest.mark.parametrize("target_update", ["hard", "polyak"])
 def test_learner_target_updates(target_update):
     cfg = dataclasses.replace(
         CFG, target_update=target_update, target_update_period=3, polyak_tau=0.5, scheduler="sac_u"
     )
-    env = _synthetic_env()
-    parts = agent.build(cfg, env)
-    state = agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
-    state = jax.tree.map(lambda x: x[0], state)
-    act = jax.jit(lambda s: agent.act_step(parts, s)[0])
-    for _ in range(20):  # fill 2 segments so sampling is valid
-        state = act(state)
+    parts, state = _filled_lane(cfg, _synthetic_env())
     update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
     w = lambda p: p["torso"]["layers"][0]["w"]
     s1 = update(state)
@@ -221,15 +227,8 @@ def test_learner_target_updates(target_update):
 def test_policy_delay_keeps_policy_and_adam_state_until_its_step():
     """policy_delay_steps=2: updates 1-2 train the critic only; update 3 moves the policy, and
     its Adam state is then exactly that of a first Adam step (count 1)."""
-    env = _synthetic_env()
     cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_delay_steps=2)
-    parts = agent.build(cfg, env)
-    state = jax.tree.map(
-        lambda x: x[0], agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
-    )
-    act = jax.jit(lambda s: agent.act_step(parts, s)[0])
-    for _ in range(20):
-        state = act(state)
+    parts, state = _filled_lane(cfg, _synthetic_env())
     update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
     w = lambda p: p["torso"]["layers"][0]["w"]
     s1 = update(state)
@@ -254,13 +253,7 @@ def test_trust_region_weights_fixed_or_adapted():
         base, policy_kl_mean_epsilon=1e-9, policy_kl_std_epsilon=1e9, policy_kl_dual_rate=0.1
     )
     for cfg in (base, adapted):
-        parts = agent.build(cfg, env)
-        state = jax.tree.map(
-            lambda x: x[0], agent.init(cfg, env, jax.random.split(jax.random.key(3), 1))
-        )
-        act = jax.jit(lambda s, parts=parts: agent.act_step(parts, s)[0])
-        for _ in range(20):
-            state = act(state)
+        parts, state = _filled_lane(cfg, env)
         update = jax.jit(lambda s, parts=parts: agent.learner_update(parts, s))
         s1, m1 = update(state)
         s2, _ = update(s1)

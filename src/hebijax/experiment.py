@@ -237,7 +237,7 @@ def sequence_records(
                 reward=float(stats.reward_sum),
                 success=bool(tasks.success(task, stats, creature_name)),
                 metric=task_metric(task, stats, n_feet),
-                max_abs_roll_pitch=float(jnp.maximum(stats.max_abs_roll, stats.max_abs_pitch)),
+                max_abs_roll_pitch=max(float(stats.max_abs_roll), float(stats.max_abs_pitch)),
             )
         )
     return out
