@@ -19,7 +19,7 @@
   <worldbody>
     <geom name="floor" size="50 50 0.1" type="plane" conaffinity="0" material="grid"/>
     <light name="sun" castshadow="false" pos="0 0 6" type="directional"/>
-    <body name="torso" pos="0 0 0.498026">
+    <body name="torso" pos="0 0 0.478836">
       <inertial pos="0.05 0 0.075" quat="0 0.707107 0 0.707107" mass="5" diaginertia="0.101667 0.076875 0.0315417"/>
       <joint name="root" type="free"/>
       <geom size="0.21 0.13 0.045" pos="0 0 0.075" type="box" contype="0" conaffinity="3" rgba="0.25 0.25 0.3 1" mass="0"/>
@@ -95,7 +95,7 @@
             <site name="lb_knee_imu" size="0.01" pos="0.3 0 0" quat="0 1 0 0"/>
             <body name="lb_knee_link" pos="0.3 0 -0.045" quat="0 1 0 0">
               <inertial pos="0.183604 0 0.02" quat="0.5 0.5 0.5 0.5" mass="0.462" diaginertia="0.00566151 0.00566151 0.000112512"/>
-              <joint name="lb_knee" range="-0.5 2.6" armature="0.002" damping="0.5" frictionloss="0.5" limited="true"/>
+              <joint name="lb_knee" range="-2.6 0.5" armature="0.002" damping="0.5" frictionloss="0.5" limited="true"/>
               <geom size="0.016 0.1625" pos="0.1625 0 0.02" quat="0 0.707107 0 0.707107" type="capsule" contype="0" conaffinity="3" rgba="0.15 0.15 0.15 1" mass="0"/>
               <geom size="0.02" pos="0.325 0 0.02" quat="0.5 -0.5 -0.5 0.5" contype="0" conaffinity="3" rgba="0.1 0.1 0.1 1" mass="0"/>
               <site name="lb_foot_p0" pos="0.325 0 0.02"/>
@@ -121,7 +121,7 @@
             <site name="rb_knee_imu" size="0.01" pos="0.3 0 0" quat="0 1 0 0"/>
             <body name="rb_knee_link" pos="0.3 0 -0.045" quat="0 1 0 0">
               <inertial pos="0.183604 0 0.02" quat="0.5 0.5 0.5 0.5" mass="0.462" diaginertia="0.00566151 0.00566151 0.000112512"/>
-              <joint name="rb_knee" range="-2.6 0.5" armature="0.002" damping="0.5" frictionloss="0.5" limited="true"/>
+              <joint name="rb_knee" range="-0.5 2.6" armature="0.002" damping="0.5" frictionloss="0.5" limited="true"/>
               <geom size="0.016 0.1625" pos="0.1625 0 0.02" quat="0 0.707107 0 0.707107" type="capsule" contype="0" conaffinity="3" rgba="0.15 0.15 0.15 1" mass="0"/>
               <geom size="0.02" pos="0.325 0 0.02" quat="0.5 0.5 -0.5 -0.5" contype="0" conaffinity="3" rgba="0.1 0.1 0.1 1" mass="0"/>
               <site name="rb_foot_p0" pos="0.325 0 0.02"/>
@@ -148,6 +148,6 @@
   </actuator>
 
   <keyframe>
-    <key name="home" qpos="0 0 0.498026 1 0 0 0 0 0.7 1.4 0 -0.7 -1.4 0 0.7 1.4 0 -0.7 -1.4"/>
+    <key name="home" qpos="0 0 0.478836 1 0 0 0 0.25 0.7 1.4 -0.25 -0.7 -1.4 0.25 -0.7 -1.4 -0.25 0.7 1.4"/>
   </keyframe>
 </mujoco>

@@ -78,19 +78,31 @@ def daisy(name: str, keep: tuple[str, ...]) -> Design:
 
 
 # Dog [E]: the Daisy corner legs with J1 turned to an ab/adduction axis along body x, so the legs
-# hang under the body; thigh 0.30 m, shank 0.325 m; knees point backward (foot under the hip).
+# hang under the body; thigh 0.30 m, shank 0.325 m; feet under the hips. As in a mammal, the
+# front knees (elbows) point backward and the hind knees forward, and the legs splay outward by
+# 0.25 rad. Both are needed under the kit gains (docs/results/README.md, "The Dog's stance"):
+# with every knee backward the knees' sag under load carries the torso backward until the Dog
+# sits on its hind shins; with vertical legs the four soft ab/adduction loops (4 x 15 N·m/rad)
+# are weaker than gravity's sideways tipping moment (m·g·h ~ 63 N·m/rad) and it rolls over.
 DOG_THIGH = 0.30
 DOG_HIP_X = 0.206  # hip-pitch axes at x = ±0.206 m, the Daisy corner mounts' x [D]
 DOG_HIP_Y = DAISY_CORNER_R * 0.5  # 0.119 m [D]
-_DOG_LEFT = [
-    Joint("abduct", "X8-9", 0.0, -0.6, 0.6, -0.3, 0.3),
+DOG_SPLAY = 0.25  # rad, ab/adduction default: feet at y = ±0.26 m [E]
+_DOG_FRONT_LEFT = [
+    Joint("abduct", "X8-9", DOG_SPLAY, -0.6, 0.6, -0.3, 0.3),
     Joint("hip", "X8-16", 0.7, -1.6, 1.6, -0.6, 0.6),
     Joint("knee", "X8-9", 1.4, -0.5, 2.6, -0.6, 0.6),
+]
+# Hind legs: hip and knee mirrored about the vertical (knee forward, foot under the hip).
+_DOG_HIND_LEFT = [
+    _DOG_FRONT_LEFT[0],
+    Joint("hip", "X8-16", -0.7, -1.6, 1.6, -0.6, 0.6),
+    Joint("knee", "X8-9", -1.4, -2.6, 0.5, -0.6, 0.6),
 ]
 
 
 def dog_leg(name: str, front: bool, side: str) -> Limb:
-    abduct, hip, knee = _side(_DOG_LEFT, side, name)
+    abduct, hip, knee = _side(_DOG_FRONT_LEFT if front else _DOG_HIND_LEFT, side, name)
     sy = 1.0 if side == "left" else -1.0
     # J1 output (0.045) + heavy bracket (0.055) lie along +x before the hip-pitch axis [S: HD].
     x = (DOG_HIP_X if front else -DOG_HIP_X) - 0.1
