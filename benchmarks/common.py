@@ -129,8 +129,12 @@ def device_memory() -> dict[str, int] | None:
     return dict(stats) if stats else None
 
 
-def build_experiment(spec: str, overrides: dict[str, object]):
-    """`experiments/<file>.py:<arg>` with `config.<field>=value` overrides -> Experiment."""
+def build_experiment(spec: str, overrides: dict[str, object], raw: Sequence[str] = ()):
+    """`experiments/<file>.py:<arg>` with `config.<field>=value` overrides -> Experiment.
+
+    `raw` items are command-line style "field=value" strings (e.g. "env.n_substeps=5"), applied
+    after `overrides` exactly as `hebijax.train --config.field=value` would apply them.
+    """
     from hebijax import configs
     from hebijax.config import apply_overrides, load_experiment
     from hebijax.experiment import build
@@ -141,4 +145,5 @@ def build_experiment(spec: str, overrides: dict[str, object]):
     apply_overrides(
         cfg, [(k, repr(v) if isinstance(v, str) else str(v)) for k, v in overrides.items()]
     )
+    apply_overrides(cfg, [tuple(item.split("=", 1)) for item in raw])
     return build(cfg, configs.validate(cfg))

@@ -46,7 +46,18 @@ def parse(argv=None):
     p.add_argument("--replay-episodes", type=int, default=100, help="replay capacity per lane")
     p.add_argument("--tiny", action="store_true", help="experiments/tiny.py sizes (CPU smoke)")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
-    return p.parse_args(argv)
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="config override, repeatable, e.g. env.n_substeps=5 or physics_opt=ls_iterations=4",
+    )
+    args = p.parse_args(argv)
+    for item in args.set:
+        if "=" not in item:
+            p.error(f"--set {item!r}: expected FIELD=VALUE, e.g. env.n_substeps=5")
+    return args
 
 
 def experiment(creature: str, lanes: int, args):
@@ -55,7 +66,7 @@ def experiment(creature: str, lanes: int, args):
     else:
         spec = f"experiments/single_task.py:{creature},{args.task}"
     overrides = {"num_seeds": lanes, "budget_episodes": args.replay_episodes}
-    return common.build_experiment(spec, overrides)
+    return common.build_experiment(spec, overrides, args.set)
 
 
 def bench(creature: str, lanes: int, args) -> dict:
@@ -178,7 +189,8 @@ def main(argv=None) -> None:
             print(common.markdown_table(HEADERS, [row(results[-1])]).splitlines()[-1], flush=True)
     sizes = "tiny (experiments/tiny.py)" if args.tiny else "paper (experiments/single_task.py)"
     body = (
-        f"Sizes: {sizes}, task {args.task}, replay {args.replay_episodes} episodes per lane; "
+        (f"VARIANT (not the shipped setup): {', '.join(args.set)}.\n\n" if args.set else "")
+        + f"Sizes: {sizes}, task {args.task}, replay {args.replay_episodes} episodes per lane; "
         f"median of {args.chunks} timed chunks after an AOT compile and one warm-up chunk.\n\n"
         + common.markdown_table(HEADERS, [row(r) for r in results])
         + "\n"

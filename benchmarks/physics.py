@@ -109,24 +109,14 @@ def env_config(args):
 
 def variant(creature, args):
     """The creature with --opt fields and the --substeps time step applied (a private model)."""
-    import dataclasses
+    from hebijax import configs, creatures
 
-    import mujoco
-    from mujoco import mjx
-
-    from hebijax import creatures
-
-    if not args.opt and args.substeps is None:
-        return creature
-    m = mujoco.MjModel.from_xml_string(creatures.build_xml(creature.spec.name))
-    for item in args.opt:
-        field, _, value = item.partition("=")
-        if not hasattr(m.opt, field):
-            raise SystemExit(f"--opt {item!r}: MjModel.opt has no field {field!r}")
-        setattr(m.opt, field, type(getattr(m.opt, field))(float(value)))
-    if args.substeps is not None:
-        m.opt.timestep = env_config(args).control_dt / args.substeps
-    return dataclasses.replace(creature, mj_model=m, mjx_model=mjx.put_model(m))
+    timestep = env_config(args).control_dt / args.substeps if args.substeps else None
+    try:
+        opt = configs.parse_physics_opt(",".join(args.opt))
+    except configs.ConfigError as err:
+        raise SystemExit(f"--opt: {err}") from None
+    return creatures.with_physics(creature, timestep=timestep, opt=opt)
 
 
 def bench_env(creature, b: int, args) -> list:

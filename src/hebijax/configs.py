@@ -78,6 +78,10 @@ def base_config() -> ml_collections.ConfigDict:
         {"checkpoint_every_chunks": 1, "keep_checkpoints": 3, "tensorboard": True}
     )
     c.env = section_from_dataclass(EnvConfig)
+    # Speed variants of the physics, not the shipped model: "field=value,..." of MjModel.opt
+    # (e.g. "ls_iterations=4"). env.n_substeps != 10 also changes the physics step to
+    # env.control_dt / env.n_substeps (e.g. 5 substeps = 5 ms). benchmarks/NOTES.md.
+    c.physics_opt = ""
     c.agent = section_from_dataclass(AgentConfig, exclude=_AGENT_DERIVED)
     c.agent.scheduler = "fixed"
     return c
@@ -113,6 +117,31 @@ def _dataclass_from_section(cls, section, prefix: str, **extra):
         raise ConfigError(message.splitlines()[0]) from None
 
 
+def parse_physics_opt(text: str) -> dict[str, float]:
+    """config.physics_opt "a=1,b=2" -> {"a": 1.0, "b": 2.0}; ConfigError names a bad item."""
+    import mujoco
+
+    opt = {}
+    default = mujoco.MjOption()
+    allowed = [n for n in dir(default) if not n.startswith("_") and n != "timestep"]
+    allowed = sorted(n for n in allowed if isinstance(getattr(default, n), int | float))
+    for item in (i.strip() for i in str(text).split(",") if i.strip()):
+        field, sep, value = item.partition("=")
+        field = field.strip()
+        if field not in allowed:
+            raise ConfigError(
+                f"config.physics_opt={text!r}: {field!r} is not a scalar MjModel.opt field; "
+                f"allowed {allowed} (the step is config.env.n_substeps)"
+            )
+        try:
+            opt[field] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep:
+            raise ConfigError(f"config.physics_opt={text!r}: expected FIELD=NUMBER, got {item!r}")
+    return opt
+
+
 def validate(cfg) -> dict:
     """Check every field; returns the built pieces: creature, tasks, env and agent configs."""
     from hebijax import creatures, tasks
@@ -136,6 +165,12 @@ def validate(cfg) -> dict:
     if not 0 < cfg.eval.success_rate <= 1:
         raise ConfigError(f"config.eval.success_rate={cfg.eval.success_rate!r}: must be in (0, 1]")
     creature = creatures.load(cfg.creature, terrain=cfg.terrain)
+    env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
+    creature = creatures.with_physics(
+        creature,
+        timestep=env_cfg.control_dt / env_cfg.n_substeps,
+        opt=parse_physics_opt(cfg.physics_opt),
+    )
     names = task_names(cfg)
     try:
         tasks.validate_tasks(names, creature.spec.n_feet, cfg.creature)
@@ -158,7 +193,6 @@ def validate(cfg) -> dict:
             f"config.agent.scheduler='fixed' runs one task but config.tasks has {len(names)}: "
             "use 'sac_u' or 'sac_q' for several, or config.task_per_lane=True for one cell each"
         )
-    env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
     total_steps = cfg.budget_episodes * env_cfg.episode_steps
     agent_cfg = _dataclass_from_section(
         AgentConfig, cfg.agent, "agent", total_env_steps=total_steps

@@ -132,7 +132,9 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> None:
     if write:
         workdir.mkdir(parents=True, exist_ok=True)
     if path.exists():
-        old = json.loads(path.read_text())
+        # Fields added to hebijax after the run started count as their defaults.
+        defaults = json.loads(configs.base_config().to_json_best_effort())
+        old = with_defaults(json.loads(path.read_text()), defaults)
         keys = (set(old) | set(resolved)) - RESUMABLE_CHANGES
         diff = sorted(k for k in keys if old.get(k) != resolved.get(k))
         if diff:
@@ -142,6 +144,17 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> None:
             )
     if write:
         path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
+
+
+def with_defaults(saved: dict, defaults: dict) -> dict:
+    """`saved` with every key it lacks taken from `defaults`, recursively (saved values win)."""
+    merged = dict(saved)
+    for key, value in defaults.items():
+        if key not in merged:
+            merged[key] = value
+        elif isinstance(value, dict) and isinstance(merged[key], dict):
+            merged[key] = with_defaults(merged[key], value)
+    return merged
 
 
 def _append_jsonl(path: pathlib.Path, rows: list[dict]) -> None:

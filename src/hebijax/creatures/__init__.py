@@ -23,7 +23,15 @@ from hebijax.creatures import builder, terrain, zoo
 from hebijax.creatures.design import Design
 from hebijax.creatures.spec import Creature, CreatureSpec, resolve_spec
 
-__all__ = ["Creature", "CreatureSpec", "build_xml", "creature_design", "load", "names"]
+__all__ = [
+    "Creature",
+    "CreatureSpec",
+    "build_xml",
+    "creature_design",
+    "load",
+    "names",
+    "with_physics",
+]
 
 _DESIGNS: dict[str, Callable[[], Design]] = {
     "daisy6": lambda: zoo.daisy("daisy6", ("lf", "rf", "lm", "rm", "lb", "rb")),
@@ -112,3 +120,29 @@ def load(name: str, terrain: str = "flat") -> Creature:
     m = mujoco.MjModel.from_xml_string(build_xml(name, terrain))
     spec = resolve_spec(m, des, terrain)
     return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=spec)
+
+
+def with_physics(
+    creature: Creature, *, timestep: float | None = None, opt: dict[str, float] | None = None
+) -> Creature:
+    """A private copy of `creature` with MjModel.opt changed: `timestep` (s) and `opt` fields.
+
+    For speed variants of the physics (e.g. 5 ms steps, fewer solver iterations); the shipped
+    model is unchanged. Returns `creature` itself when nothing changes. Unknown `opt` fields raise
+    ValueError naming the field.
+    """
+    opt = dict(opt or {})
+    if timestep is not None and not timestep > 0:
+        raise ValueError(f"timestep must be > 0 s, got {timestep!r}")
+    same_step = timestep is None or abs(timestep - float(creature.mj_model.opt.timestep)) < 1e-12
+    if same_step and not opt:
+        return creature
+    m = mujoco.MjModel.from_xml_string(build_xml(creature.spec.name, creature.spec.terrain))
+    for field, value in opt.items():
+        current = getattr(m.opt, field, None)
+        if field == "timestep" or not isinstance(current, int | float):
+            raise ValueError(f"MjModel.opt has no scalar field {field!r} other than timestep")
+        setattr(m.opt, field, type(current)(value))
+    if timestep is not None:
+        m.opt.timestep = timestep
+    return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=creature.spec)
