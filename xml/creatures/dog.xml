@@ -19,7 +19,7 @@
   <worldbody>
     <geom name="floor" size="50 50 0.1" type="plane" conaffinity="0" material="grid"/>
     <light name="sun" castshadow="false" pos="0 0 6" type="directional"/>
-    <body name="torso" pos="0 0 0.478836">
+    <body name="torso" pos="0 0 0.36792">
       <inertial pos="0.05 0 0.075" quat="0 0.707107 0 0.707107" mass="5" diaginertia="0.101667 0.076875 0.0315417"/>
       <joint name="root" type="free"/>
       <geom size="0.21 0.13 0.045" pos="0 0 0.075" type="box" contype="0" conaffinity="3" rgba="0.25 0.25 0.3 1" mass="0"/>
@@ -148,6 +148,6 @@
   </actuator>
 
   <keyframe>
-    <key name="home" qpos="0 0 0.478836 1 0 0 0 0.25 0.7 1.4 -0.25 -0.7 -1.4 0.25 -0.7 -1.4 -0.25 0.7 1.4"/>
+    <key name="home" qpos="0 0 0.36792 1 0 0 0 0.25 0.95 1.9 -0.25 -0.95 -1.9 0.25 -0.95 -1.9 -0.25 0.95 1.9"/>
   </keyframe>
 </mujoco>

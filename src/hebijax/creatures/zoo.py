@@ -79,25 +79,33 @@ def daisy(name: str, keep: tuple[str, ...]) -> Design:
 
 # Dog [E]: the Daisy corner legs with J1 turned to an ab/adduction axis along body x, so the legs
 # hang under the body; thigh 0.30 m, shank 0.325 m; feet under the hips. As in a mammal, the
-# front knees (elbows) point backward and the hind knees forward, and the legs splay outward by
-# 0.25 rad. Both are needed under the kit gains (docs/results/README.md, "The Dog's stance"):
-# with every knee backward the knees' sag under load carries the torso backward until the Dog
-# sits on its hind shins; with vertical legs the four soft ab/adduction loops (4 x 15 N·m/rad)
-# are weaker than gravity's sideways tipping moment (m·g·h ~ 63 N·m/rad) and it rolls over.
+# front knees (elbows) point backward and the hind knees forward; the legs splay outward by
+# 0.25 rad; the default pose is a crouch. Each is needed under the kit gains (docs/results/
+# README.md, "The Dog's stance"): with every knee backward the knees' sag under load carries
+# the torso backward until the Dog sits on its hind shins; with vertical legs the four soft
+# ab/adduction loops (4 x 15 N·m/rad) are weaker than gravity's sideways tipping moment
+# (m·g·h ~ 63 N·m/rad at the old 0.43 m) and it rolls over.
 DOG_THIGH = 0.30
 DOG_HIP_X = 0.206  # hip-pitch axes at x = ±0.206 m, the Daisy corner mounts' x [D]
 DOG_HIP_Y = DAISY_CORNER_R * 0.5  # 0.119 m [D]
 DOG_SPLAY = 0.25  # rad, ab/adduction default: feet at y = ±0.26 m [E]
+# Default hip pitch (rad; knee = 2 x hip keeps the foot under the hip) [E]: a crouch with the
+# torso at ~0.23 m. The untrained policy's exploration noise tipped the Dog over within 20 s in
+# 6-8 of 8 lanes at hip 0.7-0.85 (torso ~0.40-0.32 m), 5 of 8 at 0.9, none at 0.95
+# (`benchmarks/fall_probe.py`); at 1.0 the knees, loaded near their continuous torque, sag and
+# heat until one side gives way after ~16 s at zero action. The action range still reaches a
+# tall stance (hip 0.35, knee 1.3).
+DOG_HIP = 0.95
 _DOG_FRONT_LEFT = [
     Joint("abduct", "X8-9", DOG_SPLAY, -0.6, 0.6, -0.3, 0.3),
-    Joint("hip", "X8-16", 0.7, -1.6, 1.6, -0.6, 0.6),
-    Joint("knee", "X8-9", 1.4, -0.5, 2.6, -0.6, 0.6),
+    Joint("hip", "X8-16", DOG_HIP, -1.6, 1.6, -0.6, 0.6),
+    Joint("knee", "X8-9", 2 * DOG_HIP, -0.5, 2.6, -0.6, 0.6),
 ]
 # Hind legs: hip and knee mirrored about the vertical (knee forward, foot under the hip).
 _DOG_HIND_LEFT = [
     _DOG_FRONT_LEFT[0],
-    Joint("hip", "X8-16", -0.7, -1.6, 1.6, -0.6, 0.6),
-    Joint("knee", "X8-9", -1.4, -2.6, 0.5, -0.6, 0.6),
+    Joint("hip", "X8-16", -DOG_HIP, -1.6, 1.6, -0.6, 0.6),
+    Joint("knee", "X8-9", -2 * DOG_HIP, -2.6, 0.5, -0.6, 0.6),
 ]
 
 

@@ -1,0 +1,94 @@
+"""Probe: does a creature fall under the initial policy's exploration noise?
+
+An untrained SAC-X policy has mean ~0 and std ~0.65 (networks.py), so the actor's actions are
+about clip(0.65 · N(0, 1), -1, 1) per joint and step, mapped to [δmin, δmax] as the experiment
+maps them. This rolls out K lanes of that noise for T seconds from reset (vmapped, one jitted
+scan) and reports the share of lanes whose torso tilt ever exceeded 1.0 rad (fallen: on its side
+or back), the median time of that first excess, and the mean StandUpright-style uprightness
+|roll|, |pitch| over the run. A creature that falls in most lanes gives the learner almost no
+standing data in its first episodes.
+
+Usage:
+    python benchmarks/fall_probe.py dog daisy4 --lanes 8 --seconds 10
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+FALLEN_RAD = 1.0
+
+
+def first_true(mask: np.ndarray) -> np.ndarray:
+    """[K, T] bool -> [K] index of the first True per row, or -1 where there is none."""
+    first = mask.argmax(axis=1)
+    return np.where(mask.any(axis=1), first, -1)
+
+
+def summarise(tilt: np.ndarray, control_dt: float) -> dict:
+    """tilt [K, T] (rad) -> share fallen, median fall time (s, fallen lanes), mean tilt."""
+    first = first_true(tilt > FALLEN_RAD)
+    fallen = first >= 0
+    times = (first[fallen] + 1) * control_dt
+    return {
+        "fallen": float(fallen.mean()),
+        "median_fall_s": float(np.median(times)) if fallen.any() else float("nan"),
+        "mean_tilt": float(tilt.mean()),
+    }
+
+
+def rollout_tilts(name: str, lanes: int, seconds: float, std: float, seed: int) -> np.ndarray:
+    import jax
+    import jax.numpy as jnp
+
+    from hebijax import creatures
+    from hebijax import env as henv
+
+    c = creatures.load(name)
+    s = c.spec
+    cfg = henv.EnvConfig()
+    low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)  # [A]
+    root = s.root_qpos_adr
+    steps = round(seconds / cfg.control_dt)
+
+    def body(state, key):
+        a = jnp.clip(std * jax.random.normal(key, (s.act_dim,)), -1.0, 1.0)
+        d = low + 0.5 * (a + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax], as the experiment
+        state = henv.step(c, cfg, state, d)[0]
+        _, x, y, _ = state.data.qpos[root + 3 : root + 7]
+        return state, jnp.arccos(jnp.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
+
+    def lane(key):
+        reset_key, noise_key = jax.random.split(key)
+        state, _, _ = henv.reset(c, cfg, reset_key)
+        return jax.lax.scan(body, state, jax.random.split(noise_key, steps))[1]  # [T]
+
+    keys = jax.random.split(jax.random.key(seed), lanes)
+    return np.asarray(jax.jit(jax.vmap(lane))(keys))  # [K, T]
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("creatures", nargs="+")
+    p.add_argument("--lanes", type=int, default=8)
+    p.add_argument("--seconds", type=float, default=10.0)
+    p.add_argument("--std", type=float, default=0.65, help="noise std in [-1, 1] action units")
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args(argv)
+    head = "| creature | lanes | seconds | noise std | fallen (tilt > 1 rad) | median fall s |"
+    print(head + " mean tilt rad |")
+    print("|---|---|---|---|---|---|---|")
+    for name in args.creatures:
+        tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed)
+        r = summarise(tilt, 0.025)
+        print(
+            f"| {name} | {args.lanes} | {args.seconds:g} | {args.std:g} | {r['fallen']:.2f} | "
+            f"{r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
