@@ -1,0 +1,26 @@
+"""benchmarks/fall_probe.py: first fall and its summary, by hand."""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+_PATH = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "fall_probe.py"
+_SPEC = importlib.util.spec_from_file_location("fall_probe", _PATH)
+probe = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(probe)
+
+
+def test_first_true_per_row():
+    mask = np.array([[False, True, True], [False, False, False], [True, False, True]])
+    np.testing.assert_array_equal(probe.first_true(mask), [1, -1, 0])
+
+
+def test_summary_of_three_lanes():
+    # Lane 0 passes 1 rad at step 2 (t = 3 x 25 ms), lane 1 never, lane 2 at step 0 (25 ms).
+    tilt = np.array([[0.0, 0.5, 1.5, 3.0], [0.1, 0.1, 0.1, 0.1], [1.2, 0.0, 0.0, 0.0]])
+    r = probe.summarise(tilt, 0.025)
+    assert r["fallen"] == 2 / 3
+    assert np.isclose(r["median_fall_s"], (0.075 + 0.025) / 2)
+    assert np.isclose(r["mean_tilt"], tilt.mean())
+    assert np.isnan(probe.summarise(tilt[1:2], 0.025)["median_fall_s"])  # none fell
