@@ -46,7 +46,7 @@ def test_config_n_substeps_sets_the_physics_step():
     assert m.opt.timestep == pytest.approx(0.005) and m.opt.ls_iterations == 4
     env._check_timing(built["creature"], built["env"])  # 5 x 5 ms = 25 ms: no error
     default = configs.validate(configs.base_config())["creature"]
-    assert default is creatures.load("daisy4", terrain="flat")  # the shipped model itself
+    assert default is creatures.load("daisy4")  # the shipped, shared model itself
 
 
 def test_with_defaults_fills_only_missing_keys():

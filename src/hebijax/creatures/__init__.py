@@ -109,13 +109,18 @@ def build_xml(name: str, terrain_name: str = "flat") -> str:
     return spec.to_xml()
 
 
-@functools.cache
 def load(name: str, terrain: str = "flat") -> Creature:
     """Compiled creature by name; `ValueError` lists the known names / terrains.
 
-    Cached: callers share one `Creature`, so never mutate its `mj_model`; for a private copy use
+    Cached: callers share one `Creature` (`load("dog")` and `load("dog", terrain="flat")` alike),
+    so never mutate its `mj_model`; for a private copy use `with_physics` or
     `mujoco.MjModel.from_xml_string(build_xml(name, terrain))`.
     """
+    return _load(name, terrain)
+
+
+@functools.cache
+def _load(name: str, terrain: str) -> Creature:
     des = creature_design(name)
     m = mujoco.MjModel.from_xml_string(build_xml(name, terrain))
     spec = resolve_spec(m, des, terrain)
