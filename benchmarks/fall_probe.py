@@ -45,6 +45,7 @@ def rollout_tilts(name: str, lanes: int, seconds: float, std: float, seed: int) 
 
     from hebijax import creatures
     from hebijax import env as henv
+    from hebijax.render import torso_tilt
 
     c = creatures.load(name)
     s = c.spec
@@ -57,16 +58,16 @@ def rollout_tilts(name: str, lanes: int, seconds: float, std: float, seed: int) 
         a = jnp.clip(std * jax.random.normal(key, (s.act_dim,)), -1.0, 1.0)
         d = low + 0.5 * (a + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax], as the experiment
         state = henv.step(c, cfg, state, d)[0]
-        _, x, y, _ = state.data.qpos[root + 3 : root + 7]
-        return state, jnp.arccos(jnp.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
+        return state, state.data.qpos[root : root + 7]  # free joint: pos, quat
 
     def lane(key):
         reset_key, noise_key = jax.random.split(key)
         state, _, _ = henv.reset(c, cfg, reset_key)
-        return jax.lax.scan(body, state, jax.random.split(noise_key, steps))[1]  # [T]
+        return jax.lax.scan(body, state, jax.random.split(noise_key, steps))[1]  # [T, 7]
 
     keys = jax.random.split(jax.random.key(seed), lanes)
-    return np.asarray(jax.jit(jax.vmap(lane))(keys))  # [K, T]
+    root_qpos = np.asarray(jax.jit(jax.vmap(lane))(keys))  # [K, T, 7]
+    return torso_tilt(root_qpos.reshape(-1, 7)).reshape(lanes, steps)  # [K, T]
 
 
 def main(argv=None) -> None:

@@ -62,12 +62,6 @@ def action_for(joint_names, default_pose, low, high, offsets: dict[str, float]) 
     return np.clip(raw, np.asarray(low), np.asarray(high)).astype(np.float32)
 
 
-def tilt_from_quat(quat: np.ndarray) -> float:
-    """Angle (rad) between the body z axis and the world z axis, from a (w, x, y, z) quaternion."""
-    w, x, y, z = quat / np.linalg.norm(quat)
-    return float(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)))
-
-
 def floor_contacts(mj_model, qpos: np.ndarray, foot_sites, near: float = 0.05) -> list[str]:
     """Bodies touching the floor (geom 0's body) at this pose away from every foot point.
 
@@ -99,6 +93,7 @@ def settle(name: str, offsets: dict[str, float], seconds: float) -> dict:
 
     from hebijax import creatures
     from hebijax import env as henv
+    from hebijax.render import torso_tilt
 
     c = creatures.load(name)
     s = c.spec
@@ -124,7 +119,7 @@ def settle(name: str, offsets: dict[str, float], seconds: float) -> dict:
     root = s.root_qpos_adr
     return {
         "torso_z": float(state.data.xpos[s.torso_body_id, 2]),
-        "tilt": tilt_from_quat(qpos[root + 3 : root + 7]),
+        "tilt": float(torso_tilt(qpos[None, root : root + 7])[0]),
         "sag": {k: float(np.mean(v)) for k, v in sag.items()},
         "max_torque": float(np.asarray(torques).max()),
         "max_winding_temp": float(np.asarray(state.actuator.t_winding).max()),

@@ -199,17 +199,26 @@ def _filled_lane(cfg, env):
     return parts, state
 
 
+def _first_weight(params):
+    return params["torso"]["layers"][0]["w"]
+
+
+def _three_updates(cfg):
+    """A filled lane of the synthetic env and the states after 1, 2 and 3 learner updates."""
+    parts, state = _filled_lane(cfg, _synthetic_env())
+    update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
+    s1 = update(state)
+    s2 = update(s1)
+    return state, s1, s2, update(s2)
+
+
 @pytest.mark.parametrize("target_update", ["hard", "polyak"])
 def test_learner_target_updates(target_update):
     cfg = dataclasses.replace(
         CFG, target_update=target_update, target_update_period=3, polyak_tau=0.5, scheduler="sac_u"
     )
-    parts, state = _filled_lane(cfg, _synthetic_env())
-    update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
-    w = lambda p: p["torso"]["layers"][0]["w"]
-    s1 = update(state)
-    s2 = update(s1)
-    s3 = update(s2)
+    state, s1, s2, s3 = _three_updates(cfg)
+    w = _first_weight
     if target_update == "hard":
         # copies only after the 3rd update: targets stay at the initial weights until then
         np.testing.assert_array_equal(w(s2.target_critic), w(state.critic))
@@ -228,12 +237,8 @@ def test_policy_delay_keeps_policy_and_adam_state_until_its_step():
     """policy_delay_steps=2: updates 1-2 train the critic only; update 3 moves the policy, and
     its Adam state is then exactly that of a first Adam step (count 1)."""
     cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_delay_steps=2)
-    parts, state = _filled_lane(cfg, _synthetic_env())
-    update = jax.jit(lambda s: agent.learner_update(parts, s)[0])
-    w = lambda p: p["torso"]["layers"][0]["w"]
-    s1 = update(state)
-    s2 = update(s1)
-    s3 = update(s2)
+    state, s1, s2, s3 = _three_updates(cfg)
+    w = _first_weight
     for s in (s1, s2):
         np.testing.assert_array_equal(w(s.policy), w(state.policy))
         chex.assert_trees_all_equal(s.policy_opt, state.policy_opt)

@@ -38,15 +38,6 @@ def test_unknown_key_names_the_allowed_ones():
         probe.action_for(NAMES, DEFAULT, LOW, HIGH, {"ankle": 0.1})
 
 
-def test_tilt_from_quaternion():
-    assert probe.tilt_from_quat(np.array([1.0, 0.0, 0.0, 0.0])) == pytest.approx(0.0, abs=1e-7)
-    half = 0.3 / 2  # 0.3 rad about x, then yaw does not add tilt
-    roll = np.array([np.cos(half), np.sin(half), 0.0, 0.0])
-    assert probe.tilt_from_quat(roll) == pytest.approx(0.3)
-    yaw = np.array([np.cos(0.5), 0.0, 0.0, np.sin(0.5)])
-    assert probe.tilt_from_quat(yaw) == pytest.approx(0.0, abs=1e-7)
-
-
 # A 0.3 m capsule (radius 0.02) lying on the floor along x, a "foot point" at its +x end.
 _SHIN = """
 <mujoco>
