@@ -205,3 +205,11 @@ def test_target_updates():
     np.testing.assert_array_equal(copied["a"], 1.0)
     # Polyak tau 0.1: 0.9 * 0 + 0.1 * 1 = 0.1
     np.testing.assert_allclose(losses.polyak_target_update(online, target, 0.1)["a"], 0.1)
+
+
+def test_adapt_kl_weight_per_lane_epsilon_zero_keeps_weight():
+    # traced per-lane epsilons: 0 keeps the weight (even 0, which the clip would raise to
+    # KL_WEIGHT_RANGE's floor); > 0 is the same dual step as a float epsilon
+    eps = jnp.array([0.0, 0.1])
+    out = losses.adapt_kl_weight(jnp.array([0.0, 2.0]), jnp.array([5.0, 0.3]), eps, 0.01)
+    np.testing.assert_allclose(out, [0.0, 2 * np.exp(0.01)], rtol=1e-6)

@@ -6,15 +6,18 @@ from hebijax import evaluate, report
 from hebijax.evaluate import SequenceRecord
 
 
-def _fake_run(root, name, creature, task, family="single_task", reach_at=30, **extra):
+def _fake_run(
+    root, name, creature, task, family="single_task", reach_at=30, lane_arms=None, **extra
+):
     run_dir = root / name
     run_dir.mkdir()
     config = {"creature": creature, "tasks": task, "family": family, **extra}
     (run_dir / "config.json").write_text(json.dumps(config))
     lanes, lines = [], []
     for lane in range(2):
+        reach = reach_at[lane] if isinstance(reach_at, tuple) else reach_at
         recs = [
-            SequenceRecord(e, 0, task, reward=float(e), success=e >= reach_at - 9, metric=0.3)
+            SequenceRecord(e, 0, task, reward=float(e), success=e >= reach - 9, metric=0.3)
             for e in range(1, 61)
         ]
         lanes.append(evaluate.lane_results(recs, [task]))
@@ -35,7 +38,8 @@ def _fake_run(root, name, creature, task, family="single_task", reach_at=30, **e
             )
             for r in recs
         ]
-    evaluate.write_results(run_dir / "results.json", lanes, {"creature": creature})
+    meta = {"creature": creature} | ({"lane_arms": lane_arms} if lane_arms else {})
+    evaluate.write_results(run_dir / "results.json", lanes, meta)
     (run_dir / "episodes.jsonl").write_text("\n".join(lines) + "\n")
     return run_dir
 
@@ -105,3 +109,19 @@ def test_learner_diagnostics_series_and_plot(tmp_path):
     # a run without metrics gets no diagnostics section
     b = _fake_run(tmp_path, "b", "daisy4", "stand_upright")
     assert "Learner diagnostics" not in report.make_report([b], tmp_path / "r2" / "report.md")
+
+
+def test_arms_of_one_run_are_cells_of_their_own(tmp_path):
+    """config.arms: lane 0 is arm "base" (reaches at episode 25), lane 1 arm "tr" (at 15)."""
+    a = _fake_run(
+        tmp_path, "a", "dog", "stand_upright", reach_at=(30, 20), lane_arms=["base", "tr"]
+    )
+    results = json.loads((a / "results.json").read_text())
+    by_arm = results["aggregate_by_arm"]
+    assert by_arm["base"]["tasks"]["stand_upright"]["episodes_per_seed"] == [25]
+    assert by_arm["tr"]["tasks"]["stand_upright"]["episodes_per_seed"] == [15]
+    assert results["aggregate"] == by_arm["base"]
+    text = report.make_report([a], tmp_path / "rep" / "report.md")
+    # Dog StandUpright, paper 30: 25 / 30 = 0.83x, 15 / 30 = 0.50x
+    assert "25 / 30 (0.83x) [base]; 15 / 30 (0.50x) [tr]" in text
+    assert "stand_upright (arms: base, tr)" in text

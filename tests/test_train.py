@@ -3,6 +3,7 @@
 import json
 import os
 import pathlib
+import re
 import signal
 import subprocess
 import sys
@@ -297,3 +298,69 @@ def test_task_per_lane_runs_each_task_as_its_own_cell(tmp_path):
     cells = row.split("|")[2:7]  # stand_upright, lift_foot_1, turn_left, walk_left, walk_forward
     assert not cells[0].strip().startswith("—") and not cells[4].strip().startswith("—"), row
     assert cells[1].strip().startswith("—"), row  # lift_foot_1 was not run
+
+
+TR_ARM = (
+    "tr:policy_kl_mean_weight=1,policy_kl_std_weight=1,"
+    "policy_kl_mean_epsilon=1,policy_kl_std_epsilon=0.5"
+)
+
+
+def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
+    """config.arms "base;tr:...": 2 arms x 1 seed = 2 lanes in one program. Both lanes share
+    one key, so episode 1 (before any update: min_replay_steps is one episode) is the same
+    robot run twice; from episode 2 the trust-region lane has learned differently."""
+    spec = f"--config={EXPERIMENTS / 'tiny.py'}"
+    extra = [x for x in TINY_OVERRIDES if not x.startswith("--config.budget_episodes")]
+    arms = f"--config.arms=base;{TR_ARM}"
+    args = [spec, *extra, "--config.budget_episodes=2", "--config.agent.lane_batching=map", arms]
+    assert train.cli([*args, f"--workdir={tmp_path}"]) == 0
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["meta"]["lane_arms"] == ["base", "tr"]
+    assert list(results["aggregate_by_arm"]) == ["base", "tr"]
+    assert results["aggregate"] == results["aggregate_by_arm"]["base"]
+    assert all(a["num_seeds"] == 1 for a in results["aggregate_by_arm"].values())
+    rows = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
+    rewards = {(r["episode"], r["lane"]): [s["reward"] for s in r["sequences"]] for r in rows}
+    assert rewards[(1, 0)] == rewards[(1, 1)]  # paired: bitwise the same first episode
+    assert rewards[(2, 0)] != rewards[(2, 1)]  # the arms differ once learning starts
+    from hebijax.render import lanes_of_task, restore_run
+
+    exp, state, _ = restore_run(tmp_path)
+    assert exp.num_lanes == 2 and [exp.lane_arm(e) for e in range(2)] == ["base", "tr"]
+    np.testing.assert_array_equal(np.asarray(state.kl_epsilon), [[0, 0], [1, 0.5]])
+    np.testing.assert_array_equal(np.asarray(state.kl_weight)[0], [0, 0])  # base: fixed at 0
+    assert not np.array_equal(np.asarray(state.kl_weight)[1], [1, 1])  # tr: adapted
+    assert lanes_of_task(json.loads((tmp_path / "config.json").read_text()), "stand_upright") == [
+        0,
+        1,
+    ]
+    report = (tmp_path / "report.md").read_text()
+    assert "stand_upright (arms: base, tr)" in report  # tiny runs have no Table 1 row
+
+
+@pytest.mark.parametrize(
+    "arms, field",
+    [
+        ("base;base", "appears twice"),
+        ("x:learning_rate=1", "per-lane agent fields"),
+        ("x:policy_kl_mean_weight", "FIELD=NUMBER"),
+        ("x y:policy_kl_mean_weight=1", "arm name"),
+        ("x:policy_kl_mean_epsilon=0.1", "config.arms[x].policy_kl_mean_weight"),
+    ],
+)
+def test_malformed_arms_name_the_problem(arms, field):
+    cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
+    cfg.arms = arms
+    with pytest.raises(configs.ConfigError, match=re.escape(field)):
+        configs.validate(cfg)
+
+
+def test_arms_parse_to_per_lane_rows():
+    cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
+    cfg.arms = f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None"
+    arms = configs.validate(cfg)["arms"]
+    from hebijax.sacx.agent import kl_init_row
+
+    rows = {name: kl_init_row(a).tolist() for name, a in arms}
+    assert rows == {"base": [0, 0, 0, 0], "tr": [1, 1, 1, 0.5], "half": [0.5, 0, 0, 0]}

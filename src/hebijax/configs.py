@@ -82,6 +82,12 @@ def base_config() -> ml_collections.ConfigDict:
     # (e.g. "ls_iterations=4"). env.n_substeps != 10 also changes the physics step to
     # env.control_dt / env.n_substeps (e.g. 5 substeps = 5 ms). benchmarks/NOTES.md.
     c.physics_opt = ""
+    # Hyper-parameter arms side by side in one program, each with all the run's lanes (same
+    # seeds, so arm lanes are paired): "name:field=value,...;name2:..." over the per-lane agent
+    # fields (agent.PER_LANE_FIELDS, the trust region), e.g. "base;tr:policy_kl_mean_weight=1,...".
+    # "" is one arm, the agent section as it is. Table 1 cells stay one set of hyper-parameters
+    # per arm; results.json has an aggregate per arm.
+    c.arms = ""
     c.agent = section_from_dataclass(AgentConfig, exclude=_AGENT_DERIVED)
     c.agent.scheduler = "fixed"
     return c
@@ -142,6 +148,46 @@ def parse_physics_opt(text: str) -> dict[str, float]:
     return opt
 
 
+def parse_arms(text: str, agent_cfg) -> tuple[tuple[str, typing.Any], ...]:
+    """config.arms "base;tr:f=v,..." -> ((name, AgentConfig), ...) with each arm's fields
+    replaced in `agent_cfg` and validated; () for "". ConfigError names the bad part."""
+    from hebijax.sacx.agent import PER_LANE_FIELDS
+
+    arms = []
+    for part in (p.strip() for p in str(text).split(";") if p.strip()):
+        name, _, items = part.partition(":")
+        name = name.strip()
+        if not name.replace("_", "").replace("-", "").isalnum():
+            raise ConfigError(
+                f"config.arms={text!r}: arm name {name!r} must be letters, digits, '_' or '-'"
+            )
+        if name in (n for n, _ in arms):
+            raise ConfigError(f"config.arms={text!r}: arm {name!r} appears twice")
+        values = {}
+        for item in (i.strip() for i in items.split(",") if i.strip()):
+            field, sep, value = (x.strip() for x in item.partition("="))
+            if field not in PER_LANE_FIELDS:
+                raise ConfigError(
+                    f"config.arms={text!r}: arm {name!r} sets {field!r}; arms may set only "
+                    f"the per-lane agent fields {list(PER_LANE_FIELDS)}"
+                )
+            try:
+                values[field] = None if value == "None" else float(value)
+            except ValueError:
+                sep = ""
+            if not sep:
+                raise ConfigError(
+                    f"config.arms={text!r}: arm {name!r}: expected FIELD=NUMBER or "
+                    f"FIELD=None, got {item!r}"
+                )
+        try:
+            arms.append((name, dataclasses.replace(agent_cfg, **values).validate()))
+        except ValueError as err:
+            message = str(err).replace("AgentConfig.", f"config.arms[{name}].")
+            raise ConfigError(message.splitlines()[0]) from None
+    return tuple(arms)
+
+
 def validate(cfg) -> dict:
     """Check every field; returns the built pieces: creature, tasks, env and agent configs."""
     from hebijax import creatures, tasks
@@ -197,4 +243,5 @@ def validate(cfg) -> dict:
     agent_cfg = _dataclass_from_section(
         AgentConfig, cfg.agent, "agent", total_env_steps=total_steps
     )
-    return {"creature": creature, "tasks": names, "env": env_cfg, "agent": agent_cfg}
+    arms = parse_arms(cfg.get("arms", ""), agent_cfg)
+    return {"creature": creature, "tasks": names, "env": env_cfg, "agent": agent_cfg, "arms": arms}

@@ -140,9 +140,26 @@ def aggregate_seeds(lanes: Sequence[dict]) -> dict:
     return out
 
 
+def aggregate_arms(lanes: Sequence[dict], lane_arms: Sequence[str]) -> dict[str, dict]:
+    """`aggregate_seeds` of each config.arms arm's lanes, in the arms' order."""
+    if len(lane_arms) != len(lanes):
+        raise ValueError(f"{len(lane_arms)} lane arms for {len(lanes)} lanes")
+    arms = list(dict.fromkeys(lane_arms))
+    return {
+        a: aggregate_seeds([lane for lane, b in zip(lanes, lane_arms, strict=True) if b == a])
+        for a in arms
+    }
+
+
 def write_results(path: pathlib.Path, lanes: Sequence[dict], meta: dict) -> dict:
-    """Write ``results.json``: per-lane results, the seed aggregate, and run metadata."""
-    results = {"meta": meta, "lanes": list(lanes), "aggregate": aggregate_seeds(lanes)}
+    """Write ``results.json``: per-lane results, the seed aggregate, and run metadata.
+
+    A run with several arms (meta["lane_arms"], config.arms) also gets "aggregate_by_arm"; its
+    "aggregate" is then the first arm's (the run's progress bar and single-number summaries)."""
+    by_arm = aggregate_arms(lanes, meta.get("lane_arms") or [""] * len(lanes))
+    results = {"meta": meta, "lanes": list(lanes), "aggregate": next(iter(by_arm.values()))}
+    if any(by_arm):  # named arms
+        results["aggregate_by_arm"] = by_arm
     tmp = pathlib.Path(str(path) + ".tmp")
     tmp.write_text(json.dumps(results, indent=2, allow_nan=False))
     tmp.replace(path)

@@ -91,13 +91,22 @@ def observation_scaling(creature, env_config) -> tuple[tuple[float, ...], tuple[
 
 
 def lane_layout(
-    task_names: tuple[str, ...], num_seeds: int, task_per_lane: bool
+    task_names: tuple[str, ...], num_seeds: int, task_per_lane: bool, num_arms: int = 1
 ) -> list[tuple[str, ...]]:
     """The tasks of every lane, in its intention order: all tasks in each of `num_seeds` lanes,
-    or with `task_per_lane` one task per cell, lane = cell * num_seeds + seed."""
+    or with `task_per_lane` one task per cell, lane = cell * num_seeds + seed; with arms
+    (config.arms) that layout once per arm, lane = arm * lanes_per_arm + the above."""
     if task_per_lane:
-        return [(t,) for t in task_names for _ in range(num_seeds)]
-    return [tuple(task_names)] * num_seeds
+        one_arm = [(t,) for t in task_names for _ in range(num_seeds)]
+    else:
+        one_arm = [tuple(task_names)] * num_seeds
+    return one_arm * num_arms
+
+
+def arm_names(arms_text: str) -> list[str]:
+    """The arm names of a config.arms string (config.json's), [""] when it has none."""
+    names = [p.partition(":")[0].strip() for p in str(arms_text or "").split(";") if p.strip()]
+    return names or [""]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,16 +127,43 @@ class Experiment:
     seed: int
     chunk_steps: int
     task_per_lane: bool = False
+    # config.arms: (name, kl_init row) per arm; () is one arm with the agent config's row
+    arms: tuple[tuple[str, tuple[float, ...]], ...] = ()
+
+    @property
+    def num_arms(self) -> int:
+        return max(1, len(self.arms))
+
+    @property
+    def lanes_per_arm(self) -> int:
+        return self.num_seeds * (len(self.task_names) if self.task_per_lane else 1)
 
     @property
     def num_lanes(self) -> int:
-        return self.num_seeds * (len(self.task_names) if self.task_per_lane else 1)
+        return self.num_arms * self.lanes_per_arm
+
+    def _check_lane(self, lane: int) -> None:
+        if not 0 <= lane < self.num_lanes:
+            raise ValueError(f"lane={lane}: the run has lanes 0..{self.num_lanes - 1}")
 
     def lane_tasks(self, lane: int) -> tuple[str, ...]:
         """The tasks lane `lane` learns, in its intention order."""
-        if not 0 <= lane < self.num_lanes:
-            raise ValueError(f"lane={lane}: the run has lanes 0..{self.num_lanes - 1}")
-        return lane_layout(self.task_names, self.num_seeds, self.task_per_lane)[lane]
+        self._check_lane(lane)
+        return lane_layout(self.task_names, self.num_seeds, self.task_per_lane)[
+            lane % self.lanes_per_arm
+        ]
+
+    def lane_arm(self, lane: int) -> str:
+        """The config.arms name of lane `lane` ("" without arms)."""
+        self._check_lane(lane)
+        return self.arms[lane // self.lanes_per_arm][0] if self.arms else ""
+
+    def kl_init(self) -> np.ndarray:
+        """[E, 4] float32: each lane's trust-region start (agent.kl_init_row of its arm)."""
+        if not self.arms:
+            return agent.default_kl_init(self.agent_config, self.num_lanes)
+        rows = [row for _, row in self.arms for _ in range(self.lanes_per_arm)]
+        return np.asarray(rows, np.float32)
 
     def reward_index(self) -> np.ndarray:
         """[E, K] int32: the env reward channel (index into task_names) of each lane's intention."""
@@ -142,12 +178,21 @@ class Experiment:
         return sharding.default_mesh(self.num_lanes)
 
     def init_state(self) -> agent.TrainState:
-        keys = jax.random.split(jax.random.key(self.seed), self.num_lanes)  # [E]
+        # one key per lane of an arm, the same keys in every arm: arm lanes are paired seeds
+        keys = jax.random.split(jax.random.key(self.seed), self.lanes_per_arm)
+        keys = keys[np.arange(self.num_lanes) % self.lanes_per_arm]  # [E]
         if self.mesh is not None:
             return sharding.init_sharded(
-                self.agent_config, self.env_fns, keys, self.mesh, self.reward_index()
+                self.agent_config,
+                self.env_fns,
+                keys,
+                self.mesh,
+                self.reward_index(),
+                self.kl_init(),
             )
-        return agent.init(self.agent_config, self.env_fns, keys, self.reward_index())
+        return agent.init(
+            self.agent_config, self.env_fns, keys, self.reward_index(), self.kl_init()
+        )
 
     def place(self, state: agent.TrainState) -> agent.TrainState:
         """Put a restored state where the chunk expects it (its lane shards, if any)."""
@@ -189,6 +234,7 @@ def build(cfg, built: dict) -> Experiment:
         seed=cfg.seed,
         chunk_steps=cfg.chunk_episodes * env_cfg.episode_steps,
         task_per_lane=per_lane,
+        arms=tuple((n, tuple(agent.kl_init_row(a).tolist())) for n, a in built.get("arms", ())),
     )
 
 

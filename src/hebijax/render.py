@@ -130,10 +130,11 @@ def _read_config(workdir: pathlib.Path) -> dict:
 
 def lanes_of_task(cfg: dict, task: str) -> list[int]:
     """Lanes of a run (its config.json dict) that learn `task` (`experiment.lane_layout`)."""
-    from hebijax.experiment import lane_layout
+    from hebijax.experiment import arm_names, lane_layout
 
     tasks = tuple(t.strip() for t in cfg["tasks"].split(",") if t.strip())
-    layout = lane_layout(tasks, cfg["num_seeds"], bool(cfg.get("task_per_lane")))
+    num_arms = len(arm_names(cfg.get("arms", "")))
+    layout = lane_layout(tasks, cfg["num_seeds"], bool(cfg.get("task_per_lane")), num_arms)
     return [lane for lane, names in enumerate(layout) if task in names]
 
 

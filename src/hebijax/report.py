@@ -91,6 +91,22 @@ def _agg_task(run: Run, task: str) -> dict | None:
     return run.results["aggregate"]["tasks"].get(task)
 
 
+def arm_aggregates(run: Run) -> list[tuple[str, dict]]:
+    """(arm name, seed aggregate) per config.arms arm of a run; [("", aggregate)] without arms."""
+    by_arm = run.results.get("aggregate_by_arm")
+    return list(by_arm.items()) if by_arm else [("", run.results["aggregate"])]
+
+
+def _arm_cells(run: Run, task: str, ref) -> list[str]:
+    """One Table 1 cell text per arm of `run` that measured `task` ("... [arm]" with arms)."""
+    cells = []
+    for arm, agg in arm_aggregates(run):
+        a = agg["tasks"].get(task)
+        if a:
+            cells.append(cell(a["episodes_to_threshold"], ref) + (f" [{arm}]" if arm else ""))
+    return cells
+
+
 def table1(runs: Sequence[Run]) -> str:
     single = [r for r in runs if r.single_task_cells]
     creatures = sorted({r.creature for r in single}, key=_creature_order)
@@ -107,11 +123,10 @@ def table1(runs: Sequence[Run]) -> str:
     for c in creatures:
         row = [c]
         for task in TABLE1_COLUMNS:
-            aggs = [_agg_task(r, task) for r in single if r.creature == c]
-            aggs = [a for a in aggs if a]  # one per run that measured this cell
             ref = paper.paper_episodes(c, task)
-            repeated |= len(aggs) > 1
-            cells = [cell(a["episodes_to_threshold"], ref) for a in aggs]
+            # one per run (and arm) that measured this cell
+            cells = [x for r in single if r.creature == c for x in _arm_cells(r, task, ref)]
+            repeated |= len(cells) > 1
             row.append("; ".join(cells) if cells else f"— / {ref or '—'}")
         run = next(
             (r for r in single if r.creature == c and "walk_forward" in r.single_task_cells), None
@@ -124,7 +139,8 @@ def table1(runs: Sequence[Run]) -> str:
     if repeated:
         lines += [
             "",
-            "Cells with several values (`;`): one per run, in the order of the Runs table.",
+            "Cells with several values (`;`): one per run, in the order of the Runs table, and "
+            "one per arm (`[arm]`, config.arms: the same seeds, one trust-region setting each).",
         ]
     return "\n".join(lines) + "\n"
 
@@ -212,10 +228,15 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
     import matplotlib.pyplot as plt
 
     written = []
+    lane_arms = run.results.get("meta", {}).get("lane_arms") or []
+    arm_order = list(dict.fromkeys(lane_arms))
     for task in run.tasks:
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for lane, pts in first_sequence_curves(run, task).items():
-            ax.plot(*zip(*pts, strict=True), marker=".", lw=1, label=f"seed lane {lane}")
+            arm = lane_arms[lane] if lane < len(lane_arms) else ""
+            style = ("-", "--", ":", "-.")[arm_order.index(arm) % 4] if arm else "-"
+            label = f"{arm} lane {lane}" if arm else f"seed lane {lane}"
+            ax.plot(*zip(*pts, strict=True), marker=".", lw=1, ls=style, label=label)
         ref = paper.paper_episodes(run.creature, task) if run.family == "single_task" else None
         if ref is not None:
             ax.axvline(paper.paper_upper_bound(ref), color="k", ls="--", lw=1, label="paper")
@@ -316,8 +337,10 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     ]
     for r in runs:
         agg = r.results["aggregate"]
+        arms = [a for a, _ in arm_aggregates(r) if a]
+        tasks = ",".join(r.tasks) + (f" (arms: {', '.join(arms)})" if arms else "")
         text.append(
-            f"| {r.path.name} | {r.creature} | {','.join(r.tasks)} | {agg['num_seeds']} "
+            f"| {r.path.name} | {r.creature} | {tasks} | {agg['num_seeds']} "
             f"| {agg['num_episodes']} |"
         )
     text += ["", "## Learning curves", ""]

@@ -158,11 +158,13 @@ def init_sharded(
     keys: jax.Array,
     mesh: Mesh,
     reward_index: jax.Array | None = None,
+    kl_init: jax.Array | None = None,
 ) -> agent.TrainState:
     """`agent.init` with each device initialising only its own lanes: keys [E] typed keys.
 
-    Lane i gets keys[i] (and reward_index[i]), exactly as in `agent.init`. Traceable: under
-    `jax.eval_shape` it gives the abstract state (a restore target) without running anything.
+    Lane i gets keys[i] (and reward_index[i], kl_init[i]), exactly as in `agent.init`.
+    Traceable: under `jax.eval_shape` it gives the abstract state (a restore target) without
+    running anything.
     """
     if keys.ndim != 1:
         raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
@@ -173,15 +175,22 @@ def init_sharded(
         reward_index = agent.default_reward_index(env, keys.shape[0])
     agent.check_reward_index(env, reward_index, keys.shape[0])
     index = jnp.asarray(reward_index, jnp.int32)  # [E, K]
+    if kl_init is None:
+        kl_init = agent.default_kl_init(config, keys.shape[0])
+    agent.check_kl_init(kl_init, keys.shape[0])
+    kl = jnp.asarray(kl_init, jnp.float32)  # [E, 4]
     if jax.process_count() > 1 and not isinstance(data, jax.core.Tracer):
         sharding = lane_sharding(mesh)  # global arrays of all hosts
-        data, index = _place(jax.device_get(data), sharding), _place(np.asarray(index), sharding)
+        host = lambda x: _place(np.asarray(jax.device_get(x)), sharding)
+        data, index, kl = (host(x) for x in (data, index, kl))
 
-    def local(raw, idx):
-        return agent.init(config, env, jax.random.wrap_key_data(raw), idx)
+    def local(raw, idx, kl_rows):
+        return agent.init(config, env, jax.random.wrap_key_data(raw), idx, kl_rows)
 
-    fn = jax.shard_map(local, mesh=mesh, in_specs=(spec, spec), out_specs=spec, check_vma=False)
-    return jax.jit(fn)(data, index)
+    fn = jax.shard_map(
+        local, mesh=mesh, in_specs=(spec, spec, spec), out_specs=spec, check_vma=False
+    )
+    return jax.jit(fn)(data, index, kl)
 
 
 def make_sharded_chunk(

@@ -51,6 +51,14 @@ from hebijax.sacx.schedulers import (
 from hebijax.sacx.types import EnvFns
 
 TARGET_UPDATES = ("hard", "polyak")
+# AgentConfig fields held per lane in the TrainState (`kl_init` rows), so lanes of one program
+# may differ in them (config.arms); every other field is static, one value per program.
+PER_LANE_FIELDS = (
+    "policy_kl_mean_weight",
+    "policy_kl_std_weight",
+    "policy_kl_mean_epsilon",
+    "policy_kl_std_epsilon",
+)
 LANE_BATCHING = ("vmap", "map")
 # Number of times each chunk function was traced, keyed by `make_train_chunk(..., name=)`.
 TRACE_COUNTS: Counter = Counter()
@@ -229,6 +237,7 @@ class TrainState:
     actor: ActorCarry
     reward_index: jax.Array  # [K] int32, the env reward channel each intention learns from
     kl_weight: jax.Array  # [2] float32, trust-region weights (mean, std), adapted when epsilons set
+    kl_epsilon: jax.Array  # [2] float32, KL targets (mean, std) in nats; 0 keeps that weight fixed
     learner_step: jax.Array  # [] int32, learner updates done
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
@@ -300,7 +309,17 @@ def _key(data: jax.Array) -> jax.Array:
     return jax.random.wrap_key_data(data)
 
 
-def _init_lane(parts: Parts, key: jax.Array, reward_index: jax.Array) -> TrainState:
+def kl_init_row(config: AgentConfig) -> np.ndarray:
+    """[4] float32 per-lane trust-region start: (mean, std) weights, then (mean, std) epsilons
+    with 0 for None (weight fixed); the `kl_init` row of a lane that uses `config`."""
+    c = config
+    eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
+    return np.asarray([c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps], np.float32)
+
+
+def _init_lane(
+    parts: Parts, key: jax.Array, reward_index: jax.Array, kl_init: jax.Array
+) -> TrainState:
     c, env = parts.config, parts.env
     k_pi, k_q, k_env, k_run = jax.random.split(key, 4)
     policy, critic = parts.nets.policy_init(k_pi), parts.nets.critic_init(k_q)
@@ -335,7 +354,8 @@ def _init_lane(parts: Parts, key: jax.Array, reward_index: jax.Array) -> TrainSt
         env_state=env_state,
         actor=actor,
         reward_index=reward_index.astype(jnp.int32),
-        kl_weight=jnp.array([c.policy_kl_mean_weight, c.policy_kl_std_weight], jnp.float32),
+        kl_weight=kl_init[:2].astype(jnp.float32),
+        kl_epsilon=kl_init[2:].astype(jnp.float32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
@@ -365,21 +385,47 @@ def check_reward_index(env: EnvFns, reward_index, num_lanes: int) -> None:
         raise ValueError(f"reward_index values in [{lo}, {hi}]: need [0, {env.reward_dim})")
 
 
+def default_kl_init(config: AgentConfig, num_lanes: int) -> np.ndarray:
+    """[E, 4]: every lane starts the trust region of `config` (`kl_init_row`)."""
+    return np.tile(kl_init_row(config), (num_lanes, 1))
+
+
+def check_kl_init(kl_init, num_lanes: int) -> None:
+    """Host check of a concrete [E, 4] kl_init: weights >= 0, epsilons >= 0."""
+    shape = tuple(kl_init.shape)
+    if shape != (num_lanes, 4):
+        raise ValueError(f"kl_init has shape {shape}: need [E, 4] = {(num_lanes, 4)}")
+    if isinstance(kl_init, jax.core.Tracer):
+        return
+    if np.any(np.asarray(kl_init) < 0):
+        raise ValueError(f"kl_init has negative entries: {np.asarray(kl_init).tolist()}")
+
+
 def init(
-    config: AgentConfig, env: EnvFns, keys: jax.Array, reward_index: jax.Array | None = None
+    config: AgentConfig,
+    env: EnvFns,
+    keys: jax.Array,
+    reward_index: jax.Array | None = None,
+    kl_init: jax.Array | None = None,
 ) -> TrainState:
     """One TrainState per key, stacked: keys [E] (typed PRNG keys) -> TrainState with leading E.
 
     reward_index [E, K] int: lane e's intention k learns from env reward channel
-    reward_index[e, k]; default `default_reward_index` (channel k)."""
+    reward_index[e, k]; default `default_reward_index` (channel k). kl_init [E, 4]: lane e's
+    trust-region weights and epsilons (`kl_init_row`); default the config's for every lane."""
     parts = build(config, env)
     if keys.ndim != 1:
         raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
+    num_lanes = keys.shape[0]
     if reward_index is None:
-        reward_index = default_reward_index(env, keys.shape[0])
-    check_reward_index(env, reward_index, keys.shape[0])
+        reward_index = default_reward_index(env, num_lanes)
+    check_reward_index(env, reward_index, num_lanes)
+    if kl_init is None:
+        kl_init = default_kl_init(config, num_lanes)
+    check_kl_init(kl_init, num_lanes)
     lane = lambda xs: _init_lane(parts, *xs)
-    return jax.jit(over_lanes(config, lane))((keys, jnp.asarray(reward_index)))
+    args = (keys, jnp.asarray(reward_index), jnp.asarray(kl_init, jnp.float32))
+    return jax.jit(over_lanes(config, lane))(args)
 
 
 def act_step(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, Any]]:
@@ -479,12 +525,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
     kl_weight = jnp.stack(
         [
             losses.adapt_kl_weight(w, aux_pi[f"kl_{p}_to_target"], eps, c.policy_kl_dual_rate)
-            for w, p, eps in zip(
-                st.kl_weight,
-                ("mean", "std"),
-                (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon),
-                strict=True,
-            )
+            for w, p, eps in zip(st.kl_weight, ("mean", "std"), st.kl_epsilon, strict=True)
         ]
     )
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)

@@ -133,16 +133,18 @@ KL_WEIGHT_RANGE = (1e-4, 1e4)
 
 
 def adapt_kl_weight(
-    weight: jax.Array, kl: jax.Array, epsilon: float | None, rate: float
+    weight: jax.Array, kl: jax.Array, epsilon: float | jax.Array | None, rate: float
 ) -> jax.Array:
     """One dual step: weight * exp(rate * clip(kl / epsilon - 1, -1, 1)) within KL_WEIGHT_RANGE.
 
     The weight grows while the KL exceeds epsilon and shrinks below it (at most by e^rate per
-    step); epsilon None keeps the weight fixed."""
+    step); epsilon None or 0 keeps the weight fixed (a traced per-lane epsilon uses 0)."""
     if epsilon is None:
         return weight
-    step = rate * jnp.clip(jax.lax.stop_gradient(kl) / epsilon - 1.0, -1.0, 1.0)
-    return jnp.clip(weight * jnp.exp(step), *KL_WEIGHT_RANGE)
+    active = jnp.asarray(epsilon) > 0
+    safe_eps = jnp.where(active, epsilon, 1.0)
+    step = rate * jnp.clip(jax.lax.stop_gradient(kl) / safe_eps - 1.0, -1.0, 1.0)
+    return jnp.where(active, jnp.clip(weight * jnp.exp(step), *KL_WEIGHT_RANGE), weight)
 
 
 def hard_target_update(online: Params, target: Params, step: jax.Array, period: int) -> Params:
