@@ -39,7 +39,14 @@ def summarise(tilt: np.ndarray, control_dt: float) -> dict:
     }
 
 
-def rollout_tilts(name: str, lanes: int, seconds: float, std: float, seed: int) -> np.ndarray:
+def held_noise_index(steps: int, hold_steps: int) -> np.ndarray:
+    """[T] index of the noise draw used at each control step: a new draw every hold_steps."""
+    return np.arange(steps) // max(1, hold_steps)
+
+
+def rollout_tilts(
+    name: str, lanes: int, seconds: float, std: float, seed: int, hold_s: float = 0.025
+) -> np.ndarray:
     import jax
     import jax.numpy as jnp
 
@@ -54,8 +61,10 @@ def rollout_tilts(name: str, lanes: int, seconds: float, std: float, seed: int) 
     root = s.root_qpos_adr
     steps = round(seconds / cfg.control_dt)
 
-    def body(state, key):
-        a = jnp.clip(std * jax.random.normal(key, (s.act_dim,)), -1.0, 1.0)
+    draw = jnp.asarray(held_noise_index(steps, round(hold_s / cfg.control_dt)))  # [T]
+
+    def body(state, noise):
+        a = jnp.clip(std * noise, -1.0, 1.0)
         d = low + 0.5 * (a + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax], as the experiment
         state = henv.step(c, cfg, state, d)[0]
         return state, state.data.qpos[root : root + 7]  # free joint: pos, quat
@@ -63,7 +72,8 @@ def rollout_tilts(name: str, lanes: int, seconds: float, std: float, seed: int) 
     def lane(key):
         reset_key, noise_key = jax.random.split(key)
         state, _, _ = henv.reset(c, cfg, reset_key)
-        return jax.lax.scan(body, state, jax.random.split(noise_key, steps))[1]  # [T, 7]
+        noise = jax.random.normal(noise_key, (steps, s.act_dim))[draw]  # [T, A], held
+        return jax.lax.scan(body, state, noise)[1]  # [T, 7]
 
     keys = jax.random.split(jax.random.key(seed), lanes)
     root_qpos = np.asarray(jax.jit(jax.vmap(lane))(keys))  # [K, T, 7]
@@ -77,16 +87,23 @@ def main(argv=None) -> None:
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--std", type=float, default=0.65, help="noise std in [-1, 1] action units")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--hold",
+        type=float,
+        default=0.025,
+        help="seconds each noise draw is held (0.025: a new draw every control step; longer "
+        "holds are slow, deliberate-looking moves)",
+    )
     args = p.parse_args(argv)
-    head = "| creature | lanes | seconds | noise std | fallen (tilt > 1 rad) | median fall s |"
-    print(head + " mean tilt rad |")
-    print("|---|---|---|---|---|---|---|")
+    head = "| creature | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
+    print(head + " median fall s | mean tilt rad |")
+    print("|---|---|---|---|---|---|---|---|")
     for name in args.creatures:
-        tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed)
+        tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed, args.hold)
         r = summarise(tilt, 0.025)
         print(
-            f"| {name} | {args.lanes} | {args.seconds:g} | {args.std:g} | {r['fallen']:.2f} | "
-            f"{r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",
+            f"| {name} | {args.lanes} | {args.seconds:g} | {args.std:g} | {args.hold:g} | "
+            f"{r['fallen']:.2f} | {r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",
             flush=True,
         )
 

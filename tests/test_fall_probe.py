@@ -24,3 +24,10 @@ def test_summary_of_three_lanes():
     assert np.isclose(r["median_fall_s"], (0.075 + 0.025) / 2)
     assert np.isclose(r["mean_tilt"], tilt.mean())
     assert np.isnan(probe.summarise(tilt[1:2], 0.025)["median_fall_s"])  # none fell
+
+
+def test_held_noise_draws():
+    # 1 s holds at 25 ms steps: steps 0-39 use draw 0, 40-79 draw 1; hold 1 step: one per step
+    idx = probe.held_noise_index(100, 40)
+    assert idx[0] == idx[39] == 0 and idx[40] == idx[79] == 1 and idx[99] == 2
+    np.testing.assert_array_equal(probe.held_noise_index(3, 1), [0, 1, 2])
