@@ -44,8 +44,25 @@ def held_noise_index(steps: int, hold_steps: int) -> np.ndarray:
     return np.arange(steps) // max(1, hold_steps)
 
 
+def joint_mask(joint_names, kinds: tuple[str, ...]) -> np.ndarray:
+    """[A] 1.0 for joints whose kind (last '_' part of the name) is in `kinds`; all if ()."""
+    if not kinds:
+        return np.ones(len(joint_names), np.float32)
+    have = {n.rsplit("_", 1)[-1] for n in joint_names}
+    unknown = sorted(set(kinds) - have)
+    if unknown:
+        raise ValueError(f"--joints {unknown}: not joint kinds of this creature {sorted(have)}")
+    return np.asarray([n.rsplit("_", 1)[-1] in kinds for n in joint_names], np.float32)
+
+
 def rollout_tilts(
-    name: str, lanes: int, seconds: float, std: float, seed: int, hold_s: float = 0.025
+    name: str,
+    lanes: int,
+    seconds: float,
+    std: float,
+    seed: int,
+    hold_s: float = 0.025,
+    kinds: tuple[str, ...] = (),
 ) -> np.ndarray:
     import jax
     import jax.numpy as jnp
@@ -62,9 +79,10 @@ def rollout_tilts(
     steps = round(seconds / cfg.control_dt)
 
     draw = jnp.asarray(held_noise_index(steps, round(hold_s / cfg.control_dt)))  # [T]
+    mask = jnp.asarray(joint_mask(s.joint_names, kinds))  # [A]: noise only on these joints
 
     def body(state, noise):
-        a = jnp.clip(std * noise, -1.0, 1.0)
+        a = jnp.clip(std * noise * mask, -1.0, 1.0)
         d = low + 0.5 * (a + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax], as the experiment
         state = henv.step(c, cfg, state, d)[0]
         return state, state.data.qpos[root : root + 7]  # free joint: pos, quat
@@ -94,15 +112,20 @@ def main(argv=None) -> None:
         help="seconds each noise draw is held (0.025: a new draw every control step; longer "
         "holds are slow, deliberate-looking moves)",
     )
+    p.add_argument(
+        "--joints", default="", help="comma-separated joint kinds that get noise (default all)"
+    )
     args = p.parse_args(argv)
-    head = "| creature | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
+    kinds = tuple(k.strip() for k in args.joints.split(",") if k.strip())
+    head = "| creature | joints | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
     print(head + " median fall s | mean tilt rad |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name in args.creatures:
-        tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed, args.hold)
+        tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed, args.hold, kinds)
         r = summarise(tilt, 0.025)
         print(
-            f"| {name} | {args.lanes} | {args.seconds:g} | {args.std:g} | {args.hold:g} | "
+            f"| {name} | {args.joints or 'all'} | {args.lanes} | {args.seconds:g} | "
+            f"{args.std:g} | {args.hold:g} | "
             f"{r['fallen']:.2f} | {r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",
             flush=True,
         )

@@ -31,3 +31,13 @@ def test_held_noise_draws():
     idx = probe.held_noise_index(100, 40)
     assert idx[0] == idx[39] == 0 and idx[40] == idx[79] == 1 and idx[99] == 2
     np.testing.assert_array_equal(probe.held_noise_index(3, 1), [0, 1, 2])
+
+
+def test_joint_mask_by_kind():
+    names = ["lf_abduct", "lf_hip", "lf_knee", "rf_abduct"]
+    np.testing.assert_array_equal(probe.joint_mask(names, ("abduct",)), [1, 0, 0, 1])
+    np.testing.assert_array_equal(probe.joint_mask(names, ()), [1, 1, 1, 1])
+    import pytest
+
+    with pytest.raises(ValueError, match="elbow"):
+        probe.joint_mask(names, ("elbow",))
