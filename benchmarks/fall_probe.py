@@ -39,6 +39,20 @@ def summarise(tilt: np.ndarray, control_dt: float) -> dict:
     }
 
 
+def parse_ranges(items: list[str]) -> dict[str, float]:
+    """["knee=0.6"] -> {"knee": 0.6}; ValueError names a malformed item."""
+    out = {}
+    for item in items:
+        kind, sep, value = item.partition("=")
+        try:
+            out[kind.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not kind.strip():
+            raise ValueError(f"--range {item!r}: expected KIND=RAD, e.g. knee=0.6")
+    return out
+
+
 def held_noise_index(steps: int, hold_steps: int) -> np.ndarray:
     """[T] index of the noise draw used at each control step: a new draw every hold_steps."""
     return np.arange(steps) // max(1, hold_steps)
@@ -63,6 +77,7 @@ def rollout_tilts(
     seed: int,
     hold_s: float = 0.025,
     kinds: tuple[str, ...] = (),
+    ranges: dict[str, float] | None = None,
 ) -> np.ndarray:
     import jax
     import jax.numpy as jnp
@@ -71,7 +86,7 @@ def rollout_tilts(
     from hebijax import env as henv
     from hebijax.render import torso_tilt
 
-    c = creatures.load(name)
+    c = creatures.with_action_range(creatures.load(name), ranges or {})
     s = c.spec
     cfg = henv.EnvConfig()
     low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)  # [A]
@@ -115,8 +130,15 @@ def main(argv=None) -> None:
     p.add_argument(
         "--joints", default="", help="comma-separated joint kinds that get noise (default all)"
     )
+    p.add_argument(
+        "--range",
+        action="append",
+        default=[],
+        help="KIND=RAD: what-if action range ±RAD for that joint kind (repeatable)",
+    )
     args = p.parse_args(argv)
     kinds = tuple(k.strip() for k in args.joints.split(",") if k.strip())
+    ranges = parse_ranges(args.range)
     head = "| creature | joints | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
     print(head + " median fall s | mean tilt rad |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -124,7 +146,8 @@ def main(argv=None) -> None:
         tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed, args.hold, kinds)
         r = summarise(tilt, 0.025)
         print(
-            f"| {name} | {args.joints or 'all'} | {args.lanes} | {args.seconds:g} | "
+            f"| {name}{''.join(f' {k} ±{v:g}' for k, v in ranges.items())} | "
+            f"{args.joints or 'all'} | {args.lanes} | {args.seconds:g} | "
             f"{args.std:g} | {args.hold:g} | "
             f"{r['fallen']:.2f} | {r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",
             flush=True,

@@ -41,3 +41,35 @@ def test_joint_mask_by_kind():
 
     with pytest.raises(ValueError, match="elbow"):
         probe.joint_mask(names, ("elbow",))
+
+
+def test_parse_ranges():
+    assert probe.parse_ranges(["knee=0.6", "hip=0.3"]) == {"knee": 0.6, "hip": 0.3}
+    import pytest
+
+    with pytest.raises(ValueError, match="KIND=RAD"):
+        probe.parse_ranges(["knee"])
+
+
+def test_with_action_range_sets_one_kind():
+    import pytest
+
+    from hebijax import creatures
+
+    dog = creatures.load("dog")
+    wide = creatures.with_action_range(dog, {"knee": 0.6})
+    for n, lo, hi, lo0, hi0 in zip(
+        dog.spec.joint_names,
+        wide.spec.action_low,
+        wide.spec.action_high,
+        dog.spec.action_low,
+        dog.spec.action_high,
+        strict=True,
+    ):
+        want = (-0.6, 0.6) if n.endswith("_knee") else (lo0, hi0)
+        assert (lo, hi) == want, n
+    assert dog.spec.action_high[2] == 0.2  # the shipped Dog keeps its ±0.2 knees
+    with pytest.raises(ValueError, match="elbow"):
+        creatures.with_action_range(dog, {"elbow": 0.1})
+    with pytest.raises(ValueError, match="> 0"):
+        creatures.with_action_range(dog, {"knee": 0.0})

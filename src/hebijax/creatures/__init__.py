@@ -9,6 +9,7 @@ with the lowest foot point on the floor (forward kinematics), compiles it and re
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import io
 from collections.abc import Callable
@@ -30,6 +31,7 @@ __all__ = [
     "creature_design",
     "load",
     "names",
+    "with_action_range",
     "with_physics",
 ]
 
@@ -151,3 +153,22 @@ def with_physics(
     if timestep is not None:
         m.opt.timestep = timestep
     return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=creature.spec)
+
+
+def with_action_range(creature: Creature, ranges: dict[str, float]) -> Creature:
+    """A copy of `creature` whose joints of each kind (last '_' part of the joint name) have
+    the action range [-r, r] rad about the default: `{"knee": 0.6}`. For probes of a design's
+    what-ifs (`benchmarks/fall_probe.py --range`); the shipped creature is unchanged. Unknown
+    kinds and r <= 0 raise ValueError naming them."""
+    s = creature.spec
+    kinds = [n.rsplit("_", 1)[-1] for n in s.joint_names]
+    unknown = sorted(set(ranges) - set(kinds))
+    if unknown:
+        raise ValueError(f"ranges {unknown}: not joint kinds of {s.name} {sorted(set(kinds))}")
+    bad = {k: r for k, r in ranges.items() if not r > 0}
+    if bad:
+        raise ValueError(f"ranges {bad}: each range must be > 0 rad")
+    low = tuple(-ranges[k] if k in ranges else x for k, x in zip(kinds, s.action_low, strict=True))
+    high = tuple(ranges[k] if k in ranges else x for k, x in zip(kinds, s.action_high, strict=True))
+    spec = dataclasses.replace(s, action_low=low, action_high=high)
+    return Creature(mj_model=creature.mj_model, mjx_model=creature.mjx_model, spec=spec)
