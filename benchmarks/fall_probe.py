@@ -143,7 +143,9 @@ def main(argv=None) -> None:
     print(head + " median fall s | mean tilt rad |")
     print("|---|---|---|---|---|---|---|---|---|")
     for name in args.creatures:
-        tilt = rollout_tilts(name, args.lanes, args.seconds, args.std, args.seed, args.hold, kinds)
+        tilt = rollout_tilts(
+            name, args.lanes, args.seconds, args.std, args.seed, args.hold, kinds, ranges
+        )
         r = summarise(tilt, 0.025)
         print(
             f"| {name}{''.join(f' {k} ±{v:g}' for k, v in ranges.items())} | "

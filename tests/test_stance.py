@@ -32,3 +32,20 @@ def test_stands_on_its_feet_at_zero_action(name):
     assert r["touching"] == [], r
     assert r["tilt"] < 0.1, r
     assert r["max_winding_temp"] < 60.0, r  # °C; the firmware's thermal limits are far above
+
+
+_FALL = importlib.util.spec_from_file_location(
+    "fall_probe", pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "fall_probe.py"
+)
+fall_probe = importlib.util.module_from_spec(_FALL)
+_FALL.loader.exec_module(fall_probe)
+
+
+@pytest.mark.slow
+def test_dog_survives_slow_random_moves():
+    """The Dog's knee range (±0.2 rad) keeps slow, deliberate-looking random moves (noise std
+    0.65 held 1 s, 16 lanes x 10 s) from tipping it over: measured 0.00 of the lanes fallen
+    (Daisy4: 0.19); ±0.3 knees gave 0.25 and the old ±0.6 knees 0.75 (docs/results/README.md,
+    "The Dog's knees")."""
+    tilt = fall_probe.rollout_tilts("dog", 16, 10.0, 0.65, 0, hold_s=1.0)
+    assert fall_probe.summarise(tilt, 0.025)["fallen"] <= 0.2
