@@ -20,7 +20,7 @@ import numpy as np
 
 
 def parse_action(text: str, joint_names) -> np.ndarray:
-    """ "lf_hip=-1,lf_knee=1" -> [A] action in [-1, 1] (0 elsewhere); ValueError names a bad item."""
+    """ "lf_hip=-1,lf_knee=1" -> [A] action in [-1, 1], 0 elsewhere; ValueError names bad items."""
     a = np.zeros(len(joint_names), np.float32)
     for item in (i.strip() for i in text.split(",") if i.strip()):
         name, sep, value = item.partition("=")
