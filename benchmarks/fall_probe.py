@@ -39,20 +39,6 @@ def summarise(tilt: np.ndarray, control_dt: float) -> dict:
     }
 
 
-def parse_ranges(items: list[str]) -> dict[str, float]:
-    """["knee=0.6"] -> {"knee": 0.6}; ValueError names a malformed item."""
-    out = {}
-    for item in items:
-        kind, sep, value = item.partition("=")
-        try:
-            out[kind.strip()] = float(value)
-        except ValueError:
-            sep = ""
-        if not sep or not kind.strip():
-            raise ValueError(f"--range {item!r}: expected KIND=RAD, e.g. knee=0.6")
-    return out
-
-
 def held_noise_index(steps: int, hold_steps: int) -> np.ndarray:
     """[T] index of the noise draw used at each control step: a new draw every hold_steps."""
     return np.arange(steps) // max(1, hold_steps)
@@ -62,11 +48,13 @@ def joint_mask(joint_names, kinds: tuple[str, ...]) -> np.ndarray:
     """[A] 1.0 for joints whose kind (last '_' part of the name) is in `kinds`; all if ()."""
     if not kinds:
         return np.ones(len(joint_names), np.float32)
-    have = {n.rsplit("_", 1)[-1] for n in joint_names}
+    from hebijax.creatures import joint_kind
+
+    have = {joint_kind(n) for n in joint_names}
     unknown = sorted(set(kinds) - have)
     if unknown:
         raise ValueError(f"--joints {unknown}: not joint kinds of this creature {sorted(have)}")
-    return np.asarray([n.rsplit("_", 1)[-1] in kinds for n in joint_names], np.float32)
+    return np.asarray([joint_kind(n) in kinds for n in joint_names], np.float32)
 
 
 def rollout_tilts(
@@ -84,6 +72,7 @@ def rollout_tilts(
 
     from hebijax import creatures
     from hebijax import env as henv
+    from hebijax.experiment import action_to_offset
     from hebijax.render import torso_tilt
 
     c = creatures.with_action_range(creatures.load(name), ranges or {})
@@ -98,7 +87,7 @@ def rollout_tilts(
 
     def body(state, noise):
         a = jnp.clip(std * noise * mask, -1.0, 1.0)
-        d = low + 0.5 * (a + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax], as the experiment
+        d = action_to_offset(a, low, high)  # [-1, 1] -> [δmin, δmax], as the experiment
         state = henv.step(c, cfg, state, d)[0]
         return state, state.data.qpos[root : root + 7]  # free joint: pos, quat
 
@@ -114,6 +103,8 @@ def rollout_tilts(
 
 
 def main(argv=None) -> None:
+    from pose_probe import parse_offsets  # a sibling script (benchmarks/ is on the path)
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creatures", nargs="+")
     p.add_argument("--lanes", type=int, default=8)
@@ -138,7 +129,7 @@ def main(argv=None) -> None:
     )
     args = p.parse_args(argv)
     kinds = tuple(k.strip() for k in args.joints.split(",") if k.strip())
-    ranges = parse_ranges(args.range)
+    ranges = parse_offsets(args.range, "--range")
     head = "| creature | joints | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
     print(head + " median fall s | mean tilt rad |")
     print("|---|---|---|---|---|---|---|---|---|")

@@ -36,22 +36,17 @@ def parse_action(text: str, joint_names) -> np.ndarray:
     return a
 
 
-def to_offsets(action: np.ndarray, low, high) -> np.ndarray:
-    """[-1, 1] -> [δmin, δmax] per joint, the experiment's affine map."""
-    low, high = np.asarray(low), np.asarray(high)
-    return (low + 0.5 * (action + 1.0) * (high - low)).astype(np.float32)
-
-
 def hold(name: str, action: np.ndarray, seconds: float, ranges: dict[str, float]) -> dict:
     import jax
     import jax.numpy as jnp
 
     from hebijax import creatures
     from hebijax import env as henv
+    from hebijax.experiment import action_to_offset
 
     c = creatures.with_action_range(creatures.load(name), ranges)
     s, cfg = c.spec, henv.EnvConfig()
-    d = jnp.asarray(to_offsets(action, s.action_low, s.action_high))
+    d = jnp.asarray(action_to_offset(action, np.asarray(s.action_low), np.asarray(s.action_high)))
     keys = [f"foot_height_{i + 1}" for i in range(s.n_feet)]
 
     def body(state, _):
@@ -71,7 +66,7 @@ def hold(name: str, action: np.ndarray, seconds: float, ranges: dict[str, float]
 
 
 def main(argv=None) -> None:
-    from fall_probe import parse_ranges
+    from pose_probe import parse_offsets  # a sibling script (benchmarks/ is on the path)
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creature")
@@ -82,7 +77,7 @@ def main(argv=None) -> None:
     from hebijax import creatures
 
     names = creatures.load(args.creature).spec.joint_names
-    ranges = parse_ranges(args.range)
+    ranges = parse_offsets(args.range, "--range")
     label = "".join(f" {k} ±{v:g}" for k, v in ranges.items())
     print("| creature | action | foot heights (cm) | max abs roll, pitch in the last s (rad) |")
     print("|---|---|---|---|")

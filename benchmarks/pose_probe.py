@@ -21,9 +21,11 @@ import argparse
 
 import numpy as np
 
+from hebijax.creatures import joint_kind
 
-def parse_offsets(items: list[str]) -> dict[str, float]:
-    """["knee=0.6", ...] -> {"knee": 0.6}; raises ValueError naming the bad item."""
+
+def parse_offsets(items: list[str], flag: str = "--action") -> dict[str, float]:
+    """["knee=0.6", ...] -> {"knee": 0.6}; raises ValueError naming the bad item and `flag`."""
     offsets = {}
     for item in items:
         kind, sep, value = item.partition("=")
@@ -32,13 +34,8 @@ def parse_offsets(items: list[str]) -> dict[str, float]:
         except ValueError:
             sep = ""
         if not sep or not kind:
-            raise ValueError(f"--action {item!r}: expected KIND=RAD, e.g. knee=0.6")
+            raise ValueError(f"{flag} {item!r}: expected KIND=RAD, e.g. knee=0.6")
     return offsets
-
-
-def joint_kind(name: str) -> str:
-    """The joint kind of a joint name: its last '_' part ('lf_knee' -> 'knee')."""
-    return name.rsplit("_", 1)[-1]
 
 
 def mirror_sign(default_pose) -> np.ndarray:

@@ -43,14 +43,6 @@ def test_joint_mask_by_kind():
         probe.joint_mask(names, ("elbow",))
 
 
-def test_parse_ranges():
-    assert probe.parse_ranges(["knee=0.6", "hip=0.3"]) == {"knee": 0.6, "hip": 0.3}
-    import pytest
-
-    with pytest.raises(ValueError, match="KIND=RAD"):
-        probe.parse_ranges(["knee"])
-
-
 def test_with_action_range_sets_one_kind():
     import pytest
 

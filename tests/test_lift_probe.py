@@ -1,4 +1,4 @@
-"""benchmarks/lift_probe.py: the action parser and the [-1, 1] -> [δmin, δmax] map, by hand."""
+"""benchmarks/lift_probe.py: the action parser, and the [-1, 1] -> [δmin, δmax] map it uses."""
 
 import importlib.util
 import pathlib
@@ -23,7 +23,10 @@ def test_parse_action_sets_named_joints():
         probe.parse_action("lf_hip=2", NAMES)
 
 
-def test_to_offsets_is_the_affine_map():
+def test_action_to_offset_is_the_affine_map():
+    from hebijax.experiment import action_to_offset
+
     # knee range [-0.2, 0.2]: -1 -> -0.2, 0 -> 0, 1 -> 0.2; hip [-0.6, 0.6]: 0.5 -> 0.3
-    out = probe.to_offsets(np.array([-1.0, 0.0, 1.0, 0.5]), [-0.2] * 3 + [-0.6], [0.2] * 3 + [0.6])
+    low, high = np.array([-0.2] * 3 + [-0.6]), np.array([0.2] * 3 + [0.6])
+    out = action_to_offset(np.array([-1.0, 0.0, 1.0, 0.5]), low, high)
     np.testing.assert_allclose(out, [-0.2, 0.0, 0.2, 0.3], atol=1e-7)

@@ -59,3 +59,11 @@ def test_floor_contacts_away_from_the_feet_are_listed():
     # Both capsule ends touch; the +x end is the foot's (0.02 m away), the -x end is 0.30 m away.
     assert probe.floor_contacts(m, qpos, [[0]]) == ["shin (-0.00 m)"]
     assert probe.floor_contacts(m, qpos, [[0]], near=0.5) == []
+
+
+def test_parse_offsets_as_ranges():
+    assert probe.parse_offsets(["knee=0.6", "hip=0.3"], "--range") == {"knee": 0.6, "hip": 0.3}
+    import pytest
+
+    with pytest.raises(ValueError, match="--range 'knee': expected KIND=RAD"):
+        probe.parse_offsets(["knee"], "--range")

@@ -148,15 +148,19 @@ def parse_physics_opt(text: str) -> dict[str, float]:
     return opt
 
 
+def split_arms(text: str) -> list[tuple[str, str]]:
+    """config.arms "base;tr:f=v,..." -> [("base", ""), ("tr", "f=v,...")], names stripped."""
+    parts = (p.strip().partition(":") for p in str(text or "").split(";") if p.strip())
+    return [(name.strip(), items) for name, _, items in parts]
+
+
 def parse_arms(text: str, agent_cfg) -> tuple[tuple[str, typing.Any], ...]:
     """config.arms "base;tr:f=v,..." -> ((name, AgentConfig), ...) with each arm's fields
     replaced in `agent_cfg` and validated; () for "". ConfigError names the bad part."""
     from hebijax.sacx.agent import PER_LANE_FIELDS
 
     arms = []
-    for part in (p.strip() for p in str(text).split(";") if p.strip()):
-        name, _, items = part.partition(":")
-        name = name.strip()
+    for name, items in split_arms(text):
         if not name.replace("_", "").replace("-", "").isalnum():
             raise ConfigError(
                 f"config.arms={text!r}: arm name {name!r} must be letters, digits, '_' or '-'"

@@ -44,6 +44,12 @@ def _flatten_info(info: dict[str, Any]) -> dict[str, jax.Array]:
     return flat
 
 
+def action_to_offset(action, low, high):
+    """The policy's action in [-1, 1] -> the set-point offset in [δmin, δmax] (affine, per joint;
+    numpy or jax arrays)."""
+    return low + 0.5 * (action + 1.0) * (high - low)
+
+
 def make_env_fns(
     creature, env_config, task_names: tuple[str, ...], h_lift: float, num_intentions: int = 0
 ) -> EnvFns:
@@ -61,7 +67,7 @@ def make_env_fns(
         return state, obs
 
     def step(state, action):
-        d = low + 0.5 * (action + 1.0) * (high - low)  # [-1, 1] -> [δmin, δmax]
+        d = action_to_offset(action, low, high)
         state, obs, proprio, info = henv.step(creature, env_config, state, d)
         r = rewards.task_rewards(task_names, proprio, h_lift=h_lift)  # [R]
         terms = rewards.reward_terms(proprio, h_lift=h_lift)
@@ -105,8 +111,9 @@ def lane_layout(
 
 def arm_names(arms_text: str) -> list[str]:
     """The arm names of a config.arms string (config.json's), [""] when it has none."""
-    names = [p.partition(":")[0].strip() for p in str(arms_text or "").split(";") if p.strip()]
-    return names or [""]
+    from hebijax.configs import split_arms
+
+    return [name for name, _ in split_arms(arms_text)] or [""]
 
 
 @dataclasses.dataclass(frozen=True)

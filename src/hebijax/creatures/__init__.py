@@ -31,6 +31,7 @@ __all__ = [
     "creature_design",
     "load",
     "names",
+    "joint_kind",
     "with_action_range",
     "with_physics",
 ]
@@ -155,13 +156,18 @@ def with_physics(
     return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=creature.spec)
 
 
+def joint_kind(name: str) -> str:
+    """The joint kind of a joint name: its last '_' part ('lf_knee' -> 'knee')."""
+    return name.rsplit("_", 1)[-1]
+
+
 def with_action_range(creature: Creature, ranges: dict[str, float]) -> Creature:
     """A copy of `creature` whose joints of each kind (last '_' part of the joint name) have
     the action range [-r, r] rad about the default: `{"knee": 0.6}`. For probes of a design's
     what-ifs (`benchmarks/fall_probe.py --range`); the shipped creature is unchanged. Unknown
     kinds and r <= 0 raise ValueError naming them."""
     s = creature.spec
-    kinds = [n.rsplit("_", 1)[-1] for n in s.joint_names]
+    kinds = [joint_kind(n) for n in s.joint_names]
     unknown = sorted(set(ranges) - set(kinds))
     if unknown:
         raise ValueError(f"ranges {unknown}: not joint kinds of {s.name} {sorted(set(kinds))}")
