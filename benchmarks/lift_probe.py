@@ -7,9 +7,15 @@ lowest point of the foot above the lowest foot) and the largest |roll|, |pitch| 
 (the criterion allows 0.4 rad). It asks whether a held lift is reachable within a creature's
 action range at all; `--range knee=0.6` tries a what-if range (`creatures.with_action_range`).
 
+`--search FOOT` replaces hand-picked actions by a cross-entropy search over constant actions
+(`--population` candidates per round, vmapped, for `--rounds` rounds): it maximises the foot's
+mean height over the last second, less 1 m per radian by which the largest |roll|, |pitch| of the
+whole hold exceeds 0.4 rad (the success bound), and prints the best action it met.
+
 Usage:
     python benchmarks/lift_probe.py dog --action lf_hip=-1,lf_knee=1,rb_knee=1
     python benchmarks/lift_probe.py dog --range knee=0.6 --action lf_hip=-1,lf_knee=1
+    python benchmarks/lift_probe.py dog --search 1 --range knee=0.3
 """
 
 from __future__ import annotations
@@ -36,7 +42,11 @@ def parse_action(text: str, joint_names) -> np.ndarray:
     return a
 
 
-def hold(name: str, action: np.ndarray, seconds: float, ranges: dict[str, float]) -> dict:
+TILT_BOUND = 0.4  # rad, the success criterion's |roll|, |pitch| bound (hebijax.tasks)
+
+
+def make_holder(name: str, seconds: float, ranges: dict[str, float]):
+    """(joint names, jitted fn: actions [P, A] in [-1, 1] -> heights [P, T, n] m, tilt [P, T])."""
     import jax
     import jax.numpy as jnp
 
@@ -46,23 +56,77 @@ def hold(name: str, action: np.ndarray, seconds: float, ranges: dict[str, float]
 
     c = creatures.with_action_range(creatures.load(name), ranges)
     s, cfg = c.spec, henv.EnvConfig()
-    d = jnp.asarray(action_to_offset(action, np.asarray(s.action_low), np.asarray(s.action_high)))
+    low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)
     keys = [f"foot_height_{i + 1}" for i in range(s.n_feet)]
-
-    def body(state, _):
-        state = henv.step(c, cfg, state, d)[0]
-        p = henv.privileged(c, state.data)
-        tilt = jnp.maximum(jnp.abs(p["roll"]), jnp.abs(p["pitch"]))
-        return state, (jnp.stack([p[k] for k in keys]), tilt)  # [n] m, [] rad
-
-    state, _, _ = henv.reset(c, cfg, jax.random.key(0))
+    state0, _, _ = henv.reset(c, cfg, jax.random.key(0))
     steps = round(seconds / cfg.control_dt)
-    _, (heights, tilt) = jax.jit(lambda st: jax.lax.scan(body, st, None, length=steps))(state)
-    last = round(1.0 / cfg.control_dt)
+
+    def one(action):  # [A] -> [T, n], [T]
+        d = action_to_offset(action, low, high)
+
+        def body(state, _):
+            state = henv.step(c, cfg, state, d)[0]
+            p = henv.privileged(c, state.data)
+            tilt = jnp.maximum(jnp.abs(p["roll"]), jnp.abs(p["pitch"]))
+            return state, (jnp.stack([p[k] for k in keys]), tilt)  # [n] m, [] rad
+
+        return jax.lax.scan(body, state0, None, length=steps)[1]
+
+    return s.joint_names, round(1.0 / cfg.control_dt), jax.jit(jax.vmap(one))
+
+
+def summarise_hold(heights: np.ndarray, tilt: np.ndarray, last: int) -> dict:
+    """heights [T, n], tilt [T] -> mean foot heights over the last `last` steps, tilts."""
     return {
-        "foot_heights": np.asarray(heights)[-last:].mean(axis=0),  # [n] m
-        "max_tilt": float(np.asarray(tilt)[-last:].max()),
+        "foot_heights": heights[-last:].mean(axis=0),  # [n] m
+        "max_tilt": float(tilt[-last:].max()),  # the last second
+        "max_tilt_all": float(tilt.max()),  # the whole hold
     }
+
+
+def hold(name: str, action: np.ndarray, seconds: float, ranges: dict[str, float]) -> dict:
+    _, last, run = make_holder(name, seconds, ranges)
+    heights, tilt = (np.asarray(x)[0] for x in run(action[None]))
+    return summarise_hold(heights, tilt, last)
+
+
+def lift_score(heights: np.ndarray, tilt: np.ndarray, foot: int, last: int) -> np.ndarray:
+    """[P, T, n], [P, T] -> [P]: foot's mean height in the last steps (m) less 1 m per rad by
+    which the whole hold's largest tilt exceeds TILT_BOUND."""
+    lifted = heights[:, -last:, foot - 1].mean(axis=1)
+    return lifted - np.maximum(0.0, tilt.max(axis=1) - TILT_BOUND)
+
+
+def cem_update(samples: np.ndarray, scores: np.ndarray, n_elite: int, min_std: float = 0.05):
+    """samples [P, A], scores [P] -> (mean [A], std [A]) of the n_elite best, std >= min_std."""
+    elite = samples[np.argsort(scores)[::-1][:n_elite]]
+    return elite.mean(axis=0), np.maximum(elite.std(axis=0), min_std)
+
+
+def search(name, foot, seconds, ranges, population=64, rounds=8, n_elite=8, seed=0) -> dict:
+    """Cross-entropy search over constant actions for the highest held lift of `foot`."""
+    names, last, run = make_holder(name, seconds, ranges)
+    rng = np.random.default_rng(seed)
+    mean, std = np.zeros(len(names)), np.full(len(names), 0.6)
+    best = {"score": -np.inf}
+    for r in range(rounds):
+        samples = np.clip(mean + std * rng.standard_normal((population, len(names))), -1, 1)
+        if r:
+            samples[0] = mean  # the current mean is re-evaluated each round
+        heights, tilt = (np.asarray(x) for x in run(samples.astype(np.float32)))
+        scores = lift_score(heights, tilt, foot, last)
+        i = int(np.argmax(scores))
+        if scores[i] > best["score"]:
+            best = {"score": float(scores[i]), "action": samples[i]}
+            best.update(summarise_hold(heights[i], tilt[i], last))
+        mean, std = cem_update(samples, scores, n_elite)
+        ever = 100 * best["score"]
+        print(
+            f"round {r + 1}/{rounds}: best {100 * scores[i]:.1f} cm (ever {ever:.1f})", flush=True
+        )
+    pairs = zip(names, best["action"], strict=True)
+    best["text"] = ",".join(f"{n}={v:.2f}" for n, v in pairs if abs(v) >= 0.01)
+    return best
 
 
 def main(argv=None) -> None:
@@ -73,18 +137,33 @@ def main(argv=None) -> None:
     p.add_argument("--action", action="append", default=[], help="JOINT=V,...; repeatable")
     p.add_argument("--range", action="append", default=[], help="KIND=RAD what-if range")
     p.add_argument("--seconds", type=float, default=4.0)
+    p.add_argument("--search", type=int, default=0, metavar="FOOT", help="search a lift of FOOT")
+    p.add_argument("--population", type=int, default=64)
+    p.add_argument("--rounds", type=int, default=8)
     args = p.parse_args(argv)
     from hebijax import creatures
 
     names = creatures.load(args.creature).spec.joint_names
     ranges = parse_offsets(args.range, "--range")
     label = "".join(f" {k} ±{v:g}" for k, v in ranges.items())
-    print("| creature | action | foot heights (cm) | max abs roll, pitch in the last s (rad) |")
+    results = []
+    if args.search:
+        best = search(
+            args.creature, args.search, args.seconds, ranges, args.population, args.rounds
+        )
+        results.append((f"best of search {args.search}: {best['text']}", best))
+    for text in args.action or ([] if args.search else [""]):
+        results.append(
+            (text or "zero", hold(args.creature, parse_action(text, names), args.seconds, ranges))
+        )
+    print(
+        "| creature | action | foot heights (cm) | max abs roll, pitch: last s, whole hold (rad) |"
+    )
     print("|---|---|---|---|")
-    for text in args.action or [""]:
-        r = hold(args.creature, parse_action(text, names), args.seconds, ranges)
+    for text, r in results:
         heights = ", ".join(f"{100 * h:.1f}" for h in r["foot_heights"])
-        print(f"| {args.creature}{label} | {text or 'zero'} | {heights} | {r['max_tilt']:.2f} |")
+        tilts = f"{r['max_tilt']:.2f}, {r['max_tilt_all']:.2f}"
+        print(f"| {args.creature}{label} | {text} | {heights} | {tilts} |")
 
 
 if __name__ == "__main__":
