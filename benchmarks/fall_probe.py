@@ -65,7 +65,7 @@ def rollout_tilts(
     seed: int,
     hold_s: float = 0.025,
     kinds: tuple[str, ...] = (),
-    ranges: dict[str, float] | None = None,
+    ranges: dict | None = None,
 ) -> np.ndarray:
     import jax
     import jax.numpy as jnp
@@ -103,7 +103,10 @@ def rollout_tilts(
 
 
 def main(argv=None) -> None:
-    from pose_probe import parse_offsets  # a sibling script (benchmarks/ is on the path)
+    from pose_probe import (
+        parse_ranges,
+        range_label,
+    )  # a sibling script (benchmarks/ is on the path)
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creatures", nargs="+")
@@ -125,11 +128,12 @@ def main(argv=None) -> None:
         "--range",
         action="append",
         default=[],
-        help="KIND=RAD: what-if action range ±RAD for that joint kind (repeatable)",
+        help="KIND=RAD (±RAD) or KIND=STRAIGHTEN:FOLD: what-if action range of that joint kind "
+        "(repeatable)",
     )
     args = p.parse_args(argv)
     kinds = tuple(k.strip() for k in args.joints.split(",") if k.strip())
-    ranges = parse_offsets(args.range, "--range")
+    ranges = parse_ranges(args.range, "--range")
     head = "| creature | joints | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
     print(head + " median fall s | mean tilt rad |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -139,7 +143,7 @@ def main(argv=None) -> None:
         )
         r = summarise(tilt, 0.025)
         print(
-            f"| {name}{''.join(f' {k} ±{v:g}' for k, v in ranges.items())} | "
+            f"| {name}{range_label(ranges)} | "
             f"{args.joints or 'all'} | {args.lanes} | {args.seconds:g} | "
             f"{args.std:g} | {args.hold:g} | "
             f"{r['fallen']:.2f} | {r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",

@@ -38,6 +38,32 @@ def parse_offsets(items: list[str], flag: str = "--action") -> dict[str, float]:
     return offsets
 
 
+def parse_ranges(items: list[str], flag: str = "--range") -> dict[str, float | tuple[float, float]]:
+    """["knee=0.6", "hip=0.2:0.5"] -> {"knee": 0.6, "hip": (0.2, 0.5)}: one range either way, or
+    STRAIGHTEN:FOLD rad (`creatures.with_action_range`); ValueError names the bad item and flag."""
+    ranges = {}
+    for item in items:
+        kind, sep, value = item.partition("=")
+        try:
+            parts = tuple(float(v) for v in value.split(":"))
+        except ValueError:
+            parts = ()
+        if not sep or not kind or len(parts) not in (1, 2):
+            raise ValueError(
+                f"{flag} {item!r}: expected KIND=RAD or KIND=RAD:RAD, e.g. knee=0.2:0.5"
+            )
+        ranges[kind] = parts if len(parts) == 2 else parts[0]
+    return ranges
+
+
+def range_label(ranges: dict) -> str:
+    """{"knee": 0.6, "hip": (0.2, 0.5)} -> " knee ±0.6 hip 0.2:0.5" (straighten:fold)."""
+    return "".join(
+        f" {k} {v[0]:g}:{v[1]:g}" if isinstance(v, tuple) else f" {k} ±{v:g}"
+        for k, v in ranges.items()
+    )
+
+
 def mirror_sign(default_pose) -> np.ndarray:
     """[A] sign of each joint's default angle (+1 where it is 0): the mirrored legs' convention."""
     return np.where(np.asarray(default_pose) < 0, -1.0, 1.0)

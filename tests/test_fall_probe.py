@@ -65,3 +65,24 @@ def test_with_action_range_sets_one_kind():
         creatures.with_action_range(dog, {"elbow": 0.1})
     with pytest.raises(ValueError, match="> 0"):
         creatures.with_action_range(dog, {"knee": 0.0})
+    with pytest.raises(ValueError, match="> 0"):
+        creatures.with_action_range(dog, {"knee": (0.2, -0.1)})
+
+
+def test_with_action_range_straighten_fold_follows_each_joints_sign():
+    from hebijax import creatures
+
+    dog = creatures.load("dog")
+    asym = creatures.with_action_range(dog, {"knee": (0.2, 0.5)})
+    for n, d, lo, hi in zip(
+        dog.spec.joint_names,
+        dog.spec.default_pose,
+        asym.spec.action_low,
+        asym.spec.action_high,
+        strict=True,
+    ):
+        if n.endswith("_knee"):
+            # folding = |angle| larger: +0.5 where the default is > 0, -0.5 where it is < 0
+            assert (lo, hi) == ((-0.2, 0.5) if d > 0 else (-0.5, 0.2)), (n, d)
+    signs = {n: d > 0 for n, d in zip(dog.spec.joint_names, dog.spec.default_pose, strict=True)}
+    assert signs["lf_knee"] != signs["lb_knee"]  # both kinds of sign are exercised

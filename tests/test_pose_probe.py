@@ -67,3 +67,14 @@ def test_parse_offsets_as_ranges():
 
     with pytest.raises(ValueError, match="--range 'knee': expected KIND=RAD"):
         probe.parse_offsets(["knee"], "--range")
+
+
+def test_parse_ranges_one_or_straighten_fold():
+    import pytest
+
+    got = probe.parse_ranges(["knee=0.6", "hip=0.2:0.5"])
+    assert got == {"knee": 0.6, "hip": (0.2, 0.5)}
+    assert probe.range_label(got) == " knee ±0.6 hip 0.2:0.5"
+    for bad in ("knee", "knee=a", "knee=0.1:0.2:0.3"):
+        with pytest.raises(ValueError, match="KIND=RAD:RAD"):
+            probe.parse_ranges([bad])

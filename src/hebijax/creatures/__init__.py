@@ -161,20 +161,28 @@ def joint_kind(name: str) -> str:
     return name.rsplit("_", 1)[-1]
 
 
-def with_action_range(creature: Creature, ranges: dict[str, float]) -> Creature:
-    """A copy of `creature` whose joints of each kind (last '_' part of the joint name) have
-    the action range [-r, r] rad about the default: `{"knee": 0.6}`. For probes of a design's
+def with_action_range(
+    creature: Creature, ranges: dict[str, float | tuple[float, float]]
+) -> Creature:
+    """A copy of `creature` whose joints of each kind (last '_' part of the joint name) get a new
+    action range about the default: `{"knee": 0.6}` is [-0.6, 0.6] rad; `{"knee": (0.2, 0.5)}`
+    allows 0.2 rad toward straight (|angle| smaller) and 0.5 rad toward folded (|angle| larger),
+    so mirrored joints (negated angles) get the mirrored interval. For probes of a design's
     what-ifs (`benchmarks/fall_probe.py --range`); the shipped creature is unchanged. Unknown
-    kinds and r <= 0 raise ValueError naming them."""
+    kinds and ranges <= 0 raise ValueError naming them."""
     s = creature.spec
     kinds = [joint_kind(n) for n in s.joint_names]
     unknown = sorted(set(ranges) - set(kinds))
     if unknown:
         raise ValueError(f"ranges {unknown}: not joint kinds of {s.name} {sorted(set(kinds))}")
-    bad = {k: r for k, r in ranges.items() if not r > 0}
+    pairs = {k: r if isinstance(r, tuple) else (r, r) for k, r in ranges.items()}
+    bad = {k: ranges[k] for k, (a, b) in pairs.items() if not (a > 0 and b > 0)}
     if bad:
         raise ValueError(f"ranges {bad}: each range must be > 0 rad")
-    low = tuple(-ranges[k] if k in ranges else x for k, x in zip(kinds, s.action_low, strict=True))
-    high = tuple(ranges[k] if k in ranges else x for k, x in zip(kinds, s.action_high, strict=True))
-    spec = dataclasses.replace(s, action_low=low, action_high=high)
+    low, high = list(s.action_low), list(s.action_high)
+    for i, (kind, default) in enumerate(zip(kinds, s.default_pose, strict=True)):
+        if kind in pairs:
+            straighten, fold = pairs[kind]
+            low[i], high[i] = (-straighten, fold) if default >= 0 else (-fold, straighten)
+    spec = dataclasses.replace(s, action_low=tuple(low), action_high=tuple(high))
     return Creature(mj_model=creature.mj_model, mjx_model=creature.mjx_model, spec=spec)
