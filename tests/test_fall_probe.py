@@ -60,7 +60,8 @@ def test_with_action_range_sets_one_kind():
     ):
         want = (-0.6, 0.6) if n.endswith("_knee") else (lo0, hi0)
         assert (lo, hi) == want, n
-    assert dog.spec.action_high[2] == 0.2  # the shipped Dog keeps its ±0.2 knees
+    # the shipped Dog keeps its own knees: 0.2 rad toward straight, 0.6 toward folded
+    assert (dog.spec.action_low[2], dog.spec.action_high[2]) == (-0.2, 0.6)  # lf_knee
     with pytest.raises(ValueError, match="elbow"):
         creatures.with_action_range(dog, {"elbow": 0.1})
     with pytest.raises(ValueError, match="> 0"):

@@ -43,9 +43,10 @@ _FALL.loader.exec_module(fall_probe)
 
 @pytest.mark.slow
 def test_dog_survives_slow_random_moves():
-    """The Dog's knee range (±0.2 rad) keeps slow, deliberate-looking random moves (noise std
-    0.65 held 1 s, 16 lanes x 10 s) from tipping it over: measured 0.00 of the lanes fallen
-    (Daisy4: 0.19); ±0.3 knees gave 0.25 and the old ±0.6 knees 0.75 (docs/results/README.md,
-    "The Dog's knees")."""
+    """The Dog's knee range (0.2 rad toward straight, 0.6 toward folded) keeps slow,
+    deliberate-looking random moves (noise std 0.65 held 1 s, 16 lanes x 10 s) from tipping it
+    over: measured 0.00 of the lanes fallen (Daisy4: 0.19); ±0.3 knees gave 0.25, the old ±0.6
+    knees 0.75, and 0.4 straight / 0.2 folded 0.69 (docs/results/README.md, "The Dog's knees",
+    Finding 8)."""
     tilt = fall_probe.rollout_tilts("dog", 16, 10.0, 0.65, 0, hold_s=1.0)
     assert fall_probe.summarise(tilt, 0.025)["fallen"] <= 0.2

@@ -95,23 +95,26 @@ DOG_SPLAY = 0.25  # rad, ab/adduction default: feet at y = ±0.26 m [E]
 # (`benchmarks/fall_probe.py`); at 1.0 the knees, loaded near their continuous torque, sag and
 # heat until one side gives way after ~16 s at zero action.
 DOG_HIP = 0.95
-# Knee action range (rad around the crouch) [E]: ±0.2, not the Daisy elbows' ±0.6. Under slow
-# random moves (`benchmarks/fall_probe.py --hold 1`, 16 lanes x 10 s, noise std 0.65 / 1.0) the
-# Dog fell in 0.75 / 0.94 of the lanes with ±0.6 knees, 0.25 / 0.56 with ±0.3 and 0.00 / 0.12
-# with ±0.2; Daisy4 falls in 0.19 / 0.12. Knee noise alone (±0.6) tipped it in 0.81 (hip alone
-# 0.00, ab/adduction alone 0.12): a crouched knee folded or opened by 0.6 rad drops or lifts
-# its corner by ~0.1 m. Hips keep ±0.6 (the stride, and a foot lift of ~6 cm).
-DOG_KNEE_RANGE = 0.2
+# Knee action range (rad around the crouch) [E]: 0.2 toward straight, 0.6 toward folded. Under
+# slow random moves (`benchmarks/fall_probe.py --hold 1`, 16 lanes x 10 s, noise std 0.65 / 1.0)
+# the Dog fell in 0.75 / 0.94 of the lanes with ±0.6 knees, 0.25 / 0.56 with ±0.3, 0.00 / 0.12
+# with ±0.2 and with 0.2 straight / 0.6 folded, 0.69 / 0.75 with 0.4 straight / 0.2 folded
+# (Daisy4: 0.19 / 0.12): straightening a crouched knee lifts its corner and tips the Dog;
+# folding one lowers it. The fold is what lifts a foot: the best held, upright lift of foot 1
+# found (`benchmarks/lift_probe.py --search 1`, |roll|, |pitch| <= 0.4 rad) was 4.1 cm with
+# ±0.2 knees and 21.9 cm with this range (session 7, docs/results/README.md, Finding 8). Hips
+# keep ±0.6 (the stride).
+DOG_KNEE_STRAIGHTEN, DOG_KNEE_FOLD = 0.2, 0.6
 _DOG_FRONT_LEFT = [
     Joint("abduct", "X8-9", DOG_SPLAY, -0.6, 0.6, -0.3, 0.3),
     Joint("hip", "X8-16", DOG_HIP, -1.6, 1.6, -0.6, 0.6),
-    Joint("knee", "X8-9", 2 * DOG_HIP, -0.5, 2.6, -DOG_KNEE_RANGE, DOG_KNEE_RANGE),
+    Joint("knee", "X8-9", 2 * DOG_HIP, -0.5, 2.6, -DOG_KNEE_STRAIGHTEN, DOG_KNEE_FOLD),
 ]
 # Hind legs: hip and knee mirrored about the vertical (knee forward, foot under the hip).
 _DOG_HIND_LEFT = [
     _DOG_FRONT_LEFT[0],
     Joint("hip", "X8-16", -DOG_HIP, -1.6, 1.6, -0.6, 0.6),
-    Joint("knee", "X8-9", -2 * DOG_HIP, -2.6, 0.5, -DOG_KNEE_RANGE, DOG_KNEE_RANGE),
+    Joint("knee", "X8-9", -2 * DOG_HIP, -2.6, 0.5, -DOG_KNEE_FOLD, DOG_KNEE_STRAIGHTEN),
 ]
 
 
