@@ -171,10 +171,8 @@ def search(
 
 
 def main(argv=None) -> None:
-    from pose_probe import (
-        parse_ranges,
-        range_label,
-    )  # a sibling script (benchmarks/ is on the path)
+    # pose_probe is a sibling script (benchmarks/ is on the path)
+    from pose_probe import parse_ranges, range_label
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creature")

@@ -24,36 +24,33 @@ import numpy as np
 from hebijax.creatures import joint_kind
 
 
-def parse_offsets(items: list[str], flag: str = "--action") -> dict[str, float]:
-    """["knee=0.6", ...] -> {"knee": 0.6}; raises ValueError naming the bad item and `flag`."""
-    offsets = {}
-    for item in items:
-        kind, sep, value = item.partition("=")
-        try:
-            offsets[kind] = float(value)
-        except ValueError:
-            sep = ""
-        if not sep or not kind:
-            raise ValueError(f"{flag} {item!r}: expected KIND=RAD, e.g. knee=0.6")
-    return offsets
-
-
-def parse_ranges(items: list[str], flag: str = "--range") -> dict[str, float | tuple[float, float]]:
-    """["knee=0.6", "hip=0.2:0.5"] -> {"knee": 0.6, "hip": (0.2, 0.5)}: one range either way, or
-    STRAIGHTEN:FOLD rad (`creatures.with_action_range`); ValueError names the bad item and flag."""
-    ranges = {}
+def _parse_kind_values(items: list[str], flag: str, counts: tuple[int, ...], expected: str):
+    """["KIND=V[:V]", ...] -> {KIND: (V, ...)} with len in `counts`; ValueError names item, flag."""
+    out = {}
     for item in items:
         kind, sep, value = item.partition("=")
         try:
             parts = tuple(float(v) for v in value.split(":"))
         except ValueError:
             parts = ()
-        if not sep or not kind or len(parts) not in (1, 2):
-            raise ValueError(
-                f"{flag} {item!r}: expected KIND=RAD or KIND=RAD:RAD, e.g. knee=0.2:0.5"
-            )
-        ranges[kind] = parts if len(parts) == 2 else parts[0]
-    return ranges
+        if not sep or not kind or len(parts) not in counts:
+            raise ValueError(f"{flag} {item!r}: expected {expected}")
+        out[kind] = parts
+    return out
+
+
+def parse_offsets(items: list[str], flag: str = "--action") -> dict[str, float]:
+    """["knee=0.6", ...] -> {"knee": 0.6}; raises ValueError naming the bad item and `flag`."""
+    parsed = _parse_kind_values(items, flag, (1,), "KIND=RAD, e.g. knee=0.6")
+    return {k: v[0] for k, v in parsed.items()}
+
+
+def parse_ranges(items: list[str], flag: str = "--range") -> dict[str, float | tuple[float, float]]:
+    """["knee=0.6", "hip=0.2:0.5"] -> {"knee": 0.6, "hip": (0.2, 0.5)}: one range either way, or
+    STRAIGHTEN:FOLD rad (`creatures.with_action_range`); ValueError names the bad item and flag."""
+    expected = "KIND=RAD or KIND=RAD:RAD, e.g. knee=0.2:0.5"
+    parsed = _parse_kind_values(items, flag, (1, 2), expected)
+    return {k: v if len(v) == 2 else v[0] for k, v in parsed.items()}
 
 
 def range_label(ranges: dict) -> str:
