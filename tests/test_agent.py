@@ -274,6 +274,28 @@ def test_trust_region_weights_fixed_or_adapted():
             np.testing.assert_allclose(s2.kl_weight, [0.5, 2.0 * np.exp(-0.2)], rtol=1e-6)
 
 
+def test_preact_guard_revives_dead_means_in_the_update():
+    """Output biases of the means at 30 (tanh exactly 1): without the guard the update leaves
+    them bitwise in place (zero gradient, zero Adam step); with it they move down."""
+    env = _synthetic_env()
+    moved = {}
+    for weight in (0.0, 1.0):
+        cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_preact_weight=weight)
+        parts, state = _filled_lane(cfg, env)
+        assert float(state.preact_weight) == weight
+        b = state.policy["heads"]["out"]["b"]  # [K, 2A]
+        dead = b.at[:, : env.act_dim].set(30.0)
+        out = {**state.policy["heads"]["out"], "b": dead}
+        policy = {**state.policy, "heads": {**state.policy["heads"], "out": out}}
+        s1, m1 = jax.jit(lambda s, parts=parts: agent.learner_update(parts, s))(
+            state.replace(policy=policy)
+        )
+        assert float(m1["frac_tanh_dead"]) >= 0.5  # all means of every head, half the outputs
+        moved[weight] = np.asarray(s1.policy["heads"]["out"]["b"][:, : env.act_dim]) - 30.0
+    np.testing.assert_array_equal(moved[0.0], 0.0)
+    assert np.all(moved[1.0] < 0)
+
+
 @pytest.mark.parametrize(
     "field, value",
     [

@@ -213,3 +213,64 @@ def test_adapt_kl_weight_per_lane_epsilon_zero_keeps_weight():
     eps = jnp.array([0.0, 0.1])
     out = losses.adapt_kl_weight(jnp.array([0.0, 2.0]), jnp.array([5.0, 0.3]), eps, 0.01)
     np.testing.assert_allclose(out, [0.0, 2 * np.exp(0.01)], rtol=1e-6)
+
+
+def test_preact_penalty_hand():
+    # relu(|z| - 3) = [0, 0, 0.5, 2] -> squares [0, 0, 0.25, 4] -> mean 4.25 / 4
+    z = jnp.array([0.0, 2.5, -3.5, 5.0])
+    np.testing.assert_allclose(losses.preact_penalty(z), 1.0625, rtol=1e-6)
+    np.testing.assert_allclose(losses.preact_penalty(z, limit=4.0), 1.0 / 4, rtol=1e-6)
+
+
+def test_frac_tanh_dead_hand_and_gradient_is_exactly_zero_there():
+    # float32 tanh rounds to exactly +-1 from |z| ~ 8 on: tanh(5) = 0.99991 is alive
+    z = jnp.array([0.0, 5.0, 8.5, -20.0])
+    np.testing.assert_allclose(losses.frac_tanh_dead(z), 0.5)
+    g = jax.vmap(jax.grad(jnp.tanh))(z)
+    assert g[1] > 0 and g[2] == 0.0 and g[3] == 0.0
+
+
+def _preact_nets(z_mean, z_std):
+    """A policy whose head outputs are its parameters: z = p["z"] [K, 2A] (A = 1), mean
+    tanh(z[:, 0]), std in [0.3, 1] from tanh(z[:, 1]); critic Q_k = a (pushes every mean up)."""
+    from hebijax.sacx.networks import std_from_tanh
+
+    def apply_preact(p, obs):
+        z = jnp.broadcast_to(p["z"], (*obs.shape[:-1], K, 2))
+        o = jnp.tanh(z)
+        return o[..., :1], std_from_tanh(o[..., 1:], 0.3, 1.0), z
+
+    critic = lambda q, obs, a: a[..., 0]  # [..., K] per head
+    nets = Networks(
+        lambda k: {},
+        lambda p, obs: apply_preact(p, obs)[:2],
+        lambda k: {},
+        critic,
+        critic,
+        apply_preact,
+    )
+    return nets, {"z": jnp.array([[z_mean, z_std]] * K)}
+
+
+def test_policy_loss_preact_guard_hand():
+    # z = (4, -3.5) per head: penalty = mean([1, 0.25] x K) = 0.625; the loss rises by w * 0.625
+    nets, p = _preact_nets(4.0, -3.5)
+    obs, key = jnp.zeros((3, 1)), jax.random.key(0)
+    base, aux = losses.policy_loss(p, {}, nets, obs, key, 0.0)
+    guarded, _ = losses.policy_loss(p, {}, nets, obs, key, 0.0, preact_weight=2.0)
+    np.testing.assert_allclose(guarded - base, 2.0 * 0.625, rtol=1e-5)
+    np.testing.assert_allclose(aux["frac_tanh_dead"], 0.0)
+
+
+def test_preact_guard_revives_a_dead_head():
+    # z_mean = 20: tanh is exactly 1, so Q's push gives exactly no gradient; the guard pulls z
+    # back with d/dz [w * mean(relu(|z| - 3)^2)] = w * 2 * 17 / (K * 2) per head output
+    nets, p = _preact_nets(20.0, 0.0)
+    obs, key = jnp.zeros((4, 1)), jax.random.key(1)
+    grad = lambda w: jax.grad(
+        lambda p: losses.policy_loss(p, {}, nets, obs, key, 0.0, None, 0.0, 0.0, w)[0]
+    )(p)
+    np.testing.assert_array_equal(grad(0.0)["z"][:, 0], 0.0)
+    np.testing.assert_allclose(grad(0.5)["z"][:, 0], 0.5 * 2 * 17 / (K * 2), rtol=1e-5)
+    _, aux = losses.policy_loss(p, {}, nets, obs, key, 0.0)
+    np.testing.assert_allclose(aux["frac_tanh_dead"], 0.5)  # one of each head's two outputs

@@ -358,9 +358,17 @@ def test_malformed_arms_name_the_problem(arms, field):
 
 def test_arms_parse_to_per_lane_rows():
     cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
-    cfg.arms = f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None"
+    cfg.arms = (
+        f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
+        "guard:policy_preact_weight=2"
+    )
     arms = configs.validate(cfg)["arms"]
     from hebijax.sacx.agent import kl_init_row
 
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
-    assert rows == {"base": [0, 0, 0, 0], "tr": [1, 1, 1, 0.5], "half": [0.5, 0, 0, 0]}
+    assert rows == {
+        "base": [0, 0, 0, 0, 0],
+        "tr": [1, 1, 1, 0.5, 0],
+        "half": [0.5, 0, 0, 0, 0],
+        "guard": [0, 0, 0, 0, 2],
+    }

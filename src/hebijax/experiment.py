@@ -166,7 +166,7 @@ class Experiment:
         return self.arms[lane // self.lanes_per_arm][0] if self.arms else ""
 
     def kl_init(self) -> np.ndarray:
-        """[E, 4] float32: each lane's trust-region start (agent.kl_init_row of its arm)."""
+        """[E, LANE_ROW] float32: each lane's per-lane settings (agent.kl_init_row of its arm)."""
         if not self.arms:
             return agent.default_kl_init(self.agent_config, self.num_lanes)
         rows = [row for _, row in self.arms for _ in range(self.lanes_per_arm)]

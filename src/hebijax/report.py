@@ -260,10 +260,14 @@ DIAGNOSTIC_PANELS = (
     "mean_q",
     "mean_std",
     "frac_mean_saturated",
+    "frac_tanh_dead",
     "mean_trace",
     "policy_grad_norm",
     "kl_mean_to_target",
 )
+# Panels drawn on a log axis: a frozen policy shows as a fall by orders of magnitude (Finding 9;
+# exact zeros are left out of the line).
+LOG_PANELS = ("policy_grad_norm", "kl_mean_to_target")
 
 
 def load_metrics(path: pathlib.Path) -> list[dict]:
@@ -306,6 +310,8 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
         for lane, pts in series.items():
             ax.plot(*zip(*pts, strict=True), lw=1, label=f"lane {lane}")
         ax.set_ylabel(key, fontsize=7)
+        if key in LOG_PANELS:
+            ax.set_yscale("log")
     axes_list[-1].set_xlabel("episode")
     axes_list[0].set_title(f"{run.creature} {','.join(run.tasks)}: learner diagnostics", fontsize=8)
     if len(panels[0][1]) <= 12:

@@ -58,7 +58,10 @@ PER_LANE_FIELDS = (
     "policy_kl_std_weight",
     "policy_kl_mean_epsilon",
     "policy_kl_std_epsilon",
+    "policy_preact_weight",
 )
+# Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
+LANE_ROW = len(PER_LANE_FIELDS)
 LANE_BATCHING = ("vmap", "map")
 # Number of times each chunk function was traced, keyed by `make_train_chunk(..., name=)`.
 TRACE_COUNTS: Counter = Counter()
@@ -83,6 +86,9 @@ class AgentConfig:
     policy_kl_mean_epsilon: float | None = None
     policy_kl_std_epsilon: float | None = None
     policy_kl_dual_rate: float = 0.01
+    # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - 3)^2) over
+    # the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
+    policy_preact_weight: float = 0.0
     # Critic warm-up: the first `policy_delay_steps` learner steps update the critic only (the
     # policy and its Adam state stay as initialised, so Adam's bias correction starts afresh at
     # the first policy step). 0 is the seed's joint start (Finding 6 probes a delay).
@@ -128,7 +134,7 @@ class AgentConfig:
         for name in ["learner_steps_per_env_step", "learning_rate"]:
             _require(self, name, getattr(self, name) > 0, "> 0")
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
-        for name in ["policy_kl_mean_weight", "policy_kl_std_weight"]:
+        for name in ["policy_kl_mean_weight", "policy_kl_std_weight", "policy_preact_weight"]:
             _require(self, name, getattr(self, name) >= 0, ">= 0")
         for part in ["mean", "std"]:
             eps = getattr(self, f"policy_kl_{part}_epsilon")
@@ -238,6 +244,7 @@ class TrainState:
     reward_index: jax.Array  # [K] int32, the env reward channel each intention learns from
     kl_weight: jax.Array  # [2] float32, trust-region weights (mean, std), adapted when epsilons set
     kl_epsilon: jax.Array  # [2] float32, KL targets (mean, std) in nats; 0 keeps that weight fixed
+    preact_weight: jax.Array  # [] float32, weight of the saturation guard (0: off)
     learner_step: jax.Array  # [] int32, learner updates done
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
@@ -310,11 +317,13 @@ def _key(data: jax.Array) -> jax.Array:
 
 
 def kl_init_row(config: AgentConfig) -> np.ndarray:
-    """[4] float32 per-lane trust-region start: (mean, std) weights, then (mean, std) epsilons
-    with 0 for None (weight fixed); the `kl_init` row of a lane that uses `config`."""
+    """[LANE_ROW] float32 per-lane settings: the trust region's (mean, std) start weights, its
+    (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight; the
+    `kl_init` row of a lane that uses `config` (PER_LANE_FIELDS order)."""
     c = config
     eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
-    return np.asarray([c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps], np.float32)
+    row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, c.policy_preact_weight]
+    return np.asarray(row, np.float32)
 
 
 def _init_lane(
@@ -355,7 +364,8 @@ def _init_lane(
         actor=actor,
         reward_index=reward_index.astype(jnp.int32),
         kl_weight=kl_init[:2].astype(jnp.float32),
-        kl_epsilon=kl_init[2:].astype(jnp.float32),
+        kl_epsilon=kl_init[2:4].astype(jnp.float32),
+        preact_weight=kl_init[4].astype(jnp.float32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
@@ -386,15 +396,18 @@ def check_reward_index(env: EnvFns, reward_index, num_lanes: int) -> None:
 
 
 def default_kl_init(config: AgentConfig, num_lanes: int) -> np.ndarray:
-    """[E, 4]: every lane starts the trust region of `config` (`kl_init_row`)."""
+    """[E, LANE_ROW]: every lane starts with the per-lane settings of `config` (`kl_init_row`)."""
     return np.tile(kl_init_row(config), (num_lanes, 1))
 
 
 def check_kl_init(kl_init, num_lanes: int) -> None:
-    """Host check of a concrete [E, 4] kl_init: weights >= 0, epsilons >= 0."""
+    """Host check of a concrete [E, LANE_ROW] kl_init: weights >= 0, epsilons >= 0."""
     shape = tuple(kl_init.shape)
-    if shape != (num_lanes, 4):
-        raise ValueError(f"kl_init has shape {shape}: need [E, 4] = {(num_lanes, 4)}")
+    if shape != (num_lanes, LANE_ROW):
+        raise ValueError(
+            f"kl_init has shape {shape}: need [E, {LANE_ROW}] = {(num_lanes, LANE_ROW)} "
+            f"(one column per {list(PER_LANE_FIELDS)})"
+        )
     if isinstance(kl_init, jax.core.Tracer):
         return
     if np.any(np.asarray(kl_init) < 0):
@@ -411,8 +424,8 @@ def init(
     """One TrainState per key, stacked: keys [E] (typed PRNG keys) -> TrainState with leading E.
 
     reward_index [E, K] int: lane e's intention k learns from env reward channel
-    reward_index[e, k]; default `default_reward_index` (channel k). kl_init [E, 4]: lane e's
-    trust-region weights and epsilons (`kl_init_row`); default the config's for every lane."""
+    reward_index[e, k]; default `default_reward_index` (channel k). kl_init [E, LANE_ROW]: lane
+    e's per-lane settings (`kl_init_row`); default the config's for every lane."""
     parts = build(config, env)
     if keys.ndim != 1:
         raise ValueError(f"keys has shape {keys.shape}: need [E] typed keys (jax.random.split)")
@@ -520,6 +533,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         target_policy=st.target_policy,
         kl_mean_weight=st.kl_weight[0],
         kl_std_weight=st.kl_weight[1],
+        preact_weight=st.preact_weight,
     )
     used_kl_weight = st.kl_weight
     kl_weight = jnp.stack(
@@ -560,6 +574,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         "mean_std": aux_pi["mean_std"],
         "mean_trace": aux_g["mean_trace"],
         "frac_mean_saturated": aux_pi["frac_mean_saturated"],
+        "frac_tanh_dead": aux_pi["frac_tanh_dead"],
         "kl_mean_to_target": aux_pi["kl_mean_to_target"],
         "kl_std_to_target": aux_pi["kl_std_to_target"],
         "kl_mean_weight": used_kl_weight[0],  # the weights this update's loss used
@@ -578,6 +593,7 @@ LEARNER_DIAGNOSTICS = (
     "mean_std",
     "mean_trace",
     "frac_mean_saturated",
+    "frac_tanh_dead",
     "kl_mean_to_target",
     "kl_std_to_target",
     "kl_mean_weight",
@@ -624,8 +640,8 @@ def make_train_chunk(
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
     [E] scalars: the `LEARNER_DIAGNOSTICS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
-    mean_trace, frac_mean_saturated, kl_mean/std_to_target, policy/critic_grad_norm; means over this
-    chunk's updates, 0 if none), updates (this chunk), learner_steps, env_steps,
+    mean_trace, frac_mean_saturated, frac_tanh_dead, kl_mean/std_to_target,
+    policy/critic_grad_norm; means over this chunk's updates, 0 if none), updates (this chunk), learner_steps, env_steps,
     learner_steps_per_env_step (setting).
     """
     if num_steps < 1:

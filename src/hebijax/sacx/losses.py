@@ -15,6 +15,13 @@ Policy (seed, eq. "policy_improve"; SVG(0), Heess et al. 2015): every intention 
 visited by all intentions, one reparameterised sample a_k = mu_k(s) + sigma_k(s) eps per state,
     L_pi = -mean_{b,t,k} [Q_k(s_bt, clip(a_k); sg(phi)) - alpha log pi_theta(a_k | s_bt, k)],
 with the online critic, frozen (the seed prints -alpha log pi: maximise Q + alpha H).
+
+Saturation guard (not in the seed; Finding 9 of docs/results/README.md): the heads end in tanh,
+and Adam's per-parameter steps can drive a pre-tanh output z past |z| ~ 8, where XLA's float32
+tanh is exactly +-1 (from 7.999 on the CPU, `tests/test_losses.py`) and its gradient exactly 0:
+that output is then frozen for good. With a weight w > 0
+the policy loss adds w * mean(relu(|z| - z_max)^2) over every head output (means and spreads),
+which leaves tanh(z) free inside [-tanh(z_max), tanh(z_max)] and keeps its gradient alive.
 """
 
 import functools
@@ -77,6 +84,18 @@ def critic_loss(
 # |mu| above this (mu = tanh(.) in [-1, 1]) counts as a saturated policy mean (Finding 2: the means
 # of a collapsed policy sat at +-1 on every joint).
 SATURATED_MEAN = 0.95
+# Pre-tanh limit of the saturation guard: tanh(3) = 0.995 of the range, tanh'(3) = 0.0099.
+PREACT_LIMIT = 3.0
+
+
+def preact_penalty(z: jax.Array, limit: float = PREACT_LIMIT) -> jax.Array:
+    """mean(relu(|z| - limit)^2) over all entries of z: 0 inside [-limit, limit]."""
+    return jnp.mean(jnp.square(jax.nn.relu(jnp.abs(z) - limit)))
+
+
+def frac_tanh_dead(z: jax.Array) -> jax.Array:
+    """Share of entries whose float32 tanh is exactly +-1 (tanh's gradient exactly 0 there)."""
+    return jnp.mean((jnp.abs(jnp.tanh(z)) >= 1.0).astype(jnp.float32))
 
 
 def decoupled_gaussian_kl(mean_p, std_p, mean_q, std_q) -> tuple[jax.Array, jax.Array]:
@@ -100,14 +119,21 @@ def policy_loss(
     target_policy: Params | None = None,
     kl_mean_weight: float = 0.0,
     kl_std_weight: float = 0.0,
+    preact_weight: float = 0.0,
 ) -> tuple[jax.Array, dict[str, jax.Array]]:
     """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen.
 
     With a target policy pi' and weights > 0, adds the trust region
     kl_mean_weight * KL_mean(pi' || pi) + kl_std_weight * KL_std(pi' || pi) (MPO's decoupled
-    parts, `decoupled_gaussian_kl`), means over states and intentions. aux reports both KLs (0
-    without a target policy) and the fraction of saturated means."""
-    mean, std = nets.policy_apply(policy, obs)  # [..., K, A]
+    parts, `decoupled_gaussian_kl`), means over states and intentions; and with
+    preact_weight > 0 the saturation guard preact_weight * preact_penalty(z) (module docstring).
+    aux reports both KLs (0 without a target policy), the fraction of saturated means and the
+    fraction of dead tanh outputs (0 for nets without `policy_apply_preact`)."""
+    if nets.policy_apply_preact is None:
+        mean, std = nets.policy_apply(policy, obs)  # [..., K, A]
+        z = jnp.zeros(mean.shape[:-1] + (0,), mean.dtype)
+    else:
+        mean, std, z = nets.policy_apply_preact(policy, obs)  # [..., K, A] x 2, [..., K, 2A]
     action = mean + std * jax.random.normal(key, mean.shape)  # [..., K, A]
     log_pi = gaussian_log_prob(mean, std, action)  # [..., K]
     q = nets.critic_apply_per_head(jax.lax.stop_gradient(critic), obs, action)  # [..., K]
@@ -118,8 +144,11 @@ def policy_loss(
         kl_m, kl_s = decoupled_gaussian_kl(mean_t, std_t, mean, std)  # [..., K] each
         kl_mean, kl_std = jnp.mean(kl_m), jnp.mean(kl_s)
         loss = loss + kl_mean_weight * kl_mean + kl_std_weight * kl_std
+    if z.size:
+        loss = loss + preact_weight * preact_penalty(z)
     saturated = jnp.mean((jnp.abs(mean) > SATURATED_MEAN).astype(mean.dtype))
     return loss, {
+        "frac_tanh_dead": frac_tanh_dead(z) if z.size else jnp.zeros(()),
         "mean_std": jnp.mean(std),
         "mean_log_pi": jnp.mean(log_pi),
         "frac_mean_saturated": saturated,

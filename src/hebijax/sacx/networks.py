@@ -39,6 +39,8 @@ class Networks(NamedTuple):
     critic_apply(params, obs [..., O], action [..., A]) -> q [..., K]   (one action, all heads)
     critic_apply_per_head(params, obs [..., O], actions [..., K, A]) -> q [..., K]
         (head k evaluated at its own action actions[..., k, :])
+    policy_apply_preact(params, obs [..., O]) -> (mean, std, z [..., K, 2A]) with z the
+        head's pre-tanh outputs (for the loss's saturation guard); None in hand-made test nets
     """
 
     policy_init: Callable[[jax.Array], Params]
@@ -46,6 +48,7 @@ class Networks(NamedTuple):
     critic_init: Callable[[jax.Array], Params]
     critic_apply: Callable[[Params, jax.Array, jax.Array], jax.Array]
     critic_apply_per_head: Callable[[Params, jax.Array, jax.Array], jax.Array]
+    policy_apply_preact: Callable[[Params, jax.Array], tuple[jax.Array, ...]] | None = None
 
 
 def dense_init(key: jax.Array, n_in: int, n_out: int, scale: float = 1.0) -> Params:
@@ -162,10 +165,14 @@ def make_networks(
         hd = _heads_init(k2, num_tasks, policy_torso[-1], policy_head, 2 * act_dim, 1e-4)
         return {"torso": torso, "heads": hd}
 
-    def policy_apply(params, obs):
+    def policy_apply_preact(params, obs):
         h = _torso_apply(params["torso"], (obs - offset) * scale)  # [..., H]
-        o = jnp.tanh(_heads_apply(params["heads"], h, per_head=False))  # [..., K, 2A]
-        return o[..., :act_dim], std_from_tanh(o[..., act_dim:], std_min, std_max)
+        z = _heads_apply(params["heads"], h, per_head=False)  # [..., K, 2A]
+        o = jnp.tanh(z)
+        return o[..., :act_dim], std_from_tanh(o[..., act_dim:], std_min, std_max), z
+
+    def policy_apply(params, obs):
+        return policy_apply_preact(params, obs)[:2]
 
     def critic_init(key):
         k1, k2 = jax.random.split(key)
@@ -188,4 +195,11 @@ def make_networks(
         h = _torso_apply(params["torso"], x)  # [..., K, H]
         return _heads_apply(params["heads"], h, per_head=True)[..., 0]  # [..., K]
 
-    return Networks(policy_init, policy_apply, critic_init, critic_apply, critic_apply_per_head)
+    return Networks(
+        policy_init,
+        policy_apply,
+        critic_init,
+        critic_apply,
+        critic_apply_per_head,
+        policy_apply_preact,
+    )
