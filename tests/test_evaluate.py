@@ -89,3 +89,32 @@ def test_aggregate_over_seeds(tmp_path):
 def test_bad_protocol_arguments_name_the_field(window, rate):
     with pytest.raises(ValueError, match="eval\\."):
         evaluate.episodes_to_threshold(_single_task([True] * 20), window=window, success_rate=rate)
+
+
+def test_first_sequence_strip_hand():
+    R = SequenceRecord
+    records = [
+        R(2, 0, "stand_upright", 40.6, False, 0.0, 1.6),  # a fall
+        R(1, 0, "stand_upright", 341.5, True, 0.0, 0.1),  # out of order on purpose
+        R(1, 1, "stand_upright", 99.0, False, 0.0, 2.0),  # second sequences are left out
+        R(3, 0, "lift_foot_1", 9.2, False, 0.0, None),  # an old record without tilt
+        R(4, 0, "lift_foot_1", 300.0, True, 0.0, 1.2),  # a pass that fell (tilt > 1 rad)
+    ]
+    strip = evaluate.first_sequence_strip(records)
+    assert strip == "[stand_upright] 342* 41F [lift_foot_1] 9 300*F"
+
+
+def test_episodes_cli_prints_each_lane_with_its_arm(tmp_path, capsys):
+    seq = {"task": "lift_foot_1", "reward": 12.0, "success": False, "metric": 0.0}
+    rows = [
+        {"lane": lane, "episode": 1, "sequences": [seq | {"max_abs_roll_pitch": tilt}]}
+        for lane, tilt in [(0, 0.1), (1, 1.5)]
+    ]
+    (tmp_path / "episodes.jsonl").write_text("\n".join(json.dumps(r) for r in rows))
+    meta = {"meta": {"lane_arms": ["base", "guard"]}}
+    (tmp_path / "results.json").write_text(json.dumps(meta))
+    assert evaluate.main(["--episodes", str(tmp_path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[1:] == ["lane 0 (base): [lift_foot_1] 12", "lane 1 (guard): [lift_foot_1] 12F"]
+    with pytest.raises(SystemExit):
+        evaluate.main(["--episodes", str(tmp_path / "missing")])

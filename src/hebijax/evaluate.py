@@ -223,15 +223,58 @@ def rescore_run(workdir: pathlib.Path) -> dict:
     return write_results(workdir / "results.json", lanes, meta | {"rescored": note})
 
 
+# A first sequence whose max |roll| or |pitch| exceeds this is marked a fall (rad).
+FALL_TILT = 1.0
+
+
+def first_sequence_strip(records: Sequence[SequenceRecord], fall_tilt: float = FALL_TILT) -> str:
+    """One lane's first sequences as text, one token per episode: the rounded return, then
+    `*` if it passed the task's criterion and `F` if its max tilt exceeded `fall_tilt`
+    (e.g. "342* 41 9F"); the task is named where it changes (multi-task lanes)."""
+    tokens, task = [], None
+    for r in sorted((r for r in records if r.sequence == 0), key=lambda r: r.episode):
+        if r.task != task:
+            tokens.append(f"[{r.task}]")
+            task = r.task
+        fell = r.max_abs_roll_pitch is not None and r.max_abs_roll_pitch > fall_tilt
+        tokens.append(f"{r.reward:.0f}{'*' if r.success else ''}{'F' if fell else ''}")
+    return " ".join(tokens)
+
+
+def episode_strips(workdir: pathlib.Path) -> list[str]:
+    """`first_sequence_strip` of every lane of a run, each prefixed "lane E (arm):"."""
+    workdir = pathlib.Path(workdir)
+    rows = [json.loads(x) for x in (workdir / "episodes.jsonl").read_text().splitlines() if x]
+    lanes = sorted({r["lane"] for r in rows})
+    arms = {}
+    if (workdir / "results.json").exists():
+        meta = json.loads((workdir / "results.json").read_text())["meta"]
+        arms = dict(enumerate(meta.get("lane_arms") or []))
+    out = []
+    for e in lanes:
+        arm = f" ({arms[e]})" if arms.get(e) else ""
+        out.append(f"lane {e}{arm}: {first_sequence_strip(records_from_rows(rows, e))}")
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     import argparse
 
     parser = argparse.ArgumentParser(
         prog="python -m hebijax.evaluate",
-        description="Re-score runs recorded before the StandUpright reward bound existed.",
+        description="Print each lane's first-sequence returns (* passed, F fell: max tilt > "
+        f"{FALL_TILT} rad), or re-score runs recorded before the StandUpright reward bound.",
     )
-    parser.add_argument("--rescore", nargs="+", required=True, metavar="RUN_DIR")
-    for run in parser.parse_args(argv).rescore:
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--episodes", nargs="+", metavar="RUN_DIR")
+    group.add_argument("--rescore", nargs="+", metavar="RUN_DIR")
+    args = parser.parse_args(argv)
+    for run in args.episodes or []:
+        if not (pathlib.Path(run) / "episodes.jsonl").exists():
+            parser.error(f"--episodes {run}: no episodes.jsonl there (a hebijax.train workdir?)")
+        print(run)
+        print("\n".join(episode_strips(pathlib.Path(run))))
+    for run in args.rescore or []:
         agg = rescore_run(pathlib.Path(run))["aggregate"]["tasks"]
         print(run, {t: v["episodes_per_seed"] for t, v in agg.items()})
     return 0

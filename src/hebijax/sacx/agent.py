@@ -641,8 +641,8 @@ def make_train_chunk(
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
     [E] scalars: the `LEARNER_DIAGNOSTICS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
     mean_trace, frac_mean_saturated, frac_tanh_dead, kl_mean/std_to_target,
-    policy/critic_grad_norm; means over this chunk's updates, 0 if none), updates (this chunk), learner_steps, env_steps,
-    learner_steps_per_env_step (setting).
+    policy/critic_grad_norm; means over this chunk's updates, 0 if none), updates (this chunk),
+    learner_steps, env_steps, learner_steps_per_env_step (setting).
     """
     if num_steps < 1:
         raise ValueError(f"num_steps={num_steps}: need >= 1")
