@@ -137,3 +137,30 @@ def test_float16_observations():
 def test_bad_obs_dtype():
     with pytest.raises(ValueError, match="obs_dtype='int8'"):
         rb.init(3, L, O, A, K, obs_dtype="int8")
+
+
+@pytest.mark.parametrize("steps", [4, 11])  # not wrapped (2 segments of 3); wrapped (5 into 3)
+def test_grow_keeps_the_newest_segments_where_sample_finds_them(steps):
+    # 3 committed slots + 1 being filled; 11 steps leave step 10 half-written in slot pos = 1
+    st = _fill(rb.init(3, L, O, A, K), steps, 100)
+    big = rb.grow(st, 6)
+    assert rb.capacity_segments(big) == 6 and int(big.pos) == 3 and int(big.t) == int(st.t)
+    assert int(big.committed) == min(int(st.committed), 3)  # the segments it holds
+    key = jax.random.key(4)
+    for a, b in zip(
+        jax.tree.leaves(rb.sample(st, key, 64)),
+        jax.tree.leaves(rb.sample(big, key, 64)),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)  # the same segments from the same key
+    if steps == 11:
+        # newest three segments start at steps 8, 6, 4, now slots 2, 1, 0; slot 3 holds the
+        # half-written step 10; slots 4-6 are empty
+        np.testing.assert_array_equal(big.data.obs[:4, 0, 0], [4.0, 6.0, 8.0, 10.0])
+        np.testing.assert_array_equal(big.data.obs[4:], 0.0)
+    # writing on continues in slot 3 (steps 10, 11) and then into the new slots 4, 5, ...
+    more = _fill(big, 4, 100)
+    assert int(more.committed) == int(big.committed) + 2
+    assert int(rb.size(more)) == int(big.committed) + 2  # the new slots count from now on
+    with pytest.raises(ValueError, match="holds 3 already"):
+        rb.grow(st, 2)

@@ -185,6 +185,24 @@ def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
     assert (straight_run / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
 
 
+def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, capsys):
+    """Run 2 of the 4 episodes as a budget-2 run, then resume it with budget 4: its replay grows
+    (replay.grow) and the run ends bitwise where a run planned for 4 from the start ends."""
+    workdir = tmp_path / "grown"
+    assert train.cli([TINY, "--config.budget_episodes=2", f"--workdir={workdir}"]) == 0
+    assert train.cli([TINY, f"--workdir={workdir}"]) == 0
+    assert "budget 2 -> 4 episodes; replay 8 -> 16 segments per lane" in capsys.readouterr().err
+    a, host_a = _final_state(straight_run, [])
+    b, host_b = _final_state(workdir, [])
+    assert host_a["chunk"] == host_b["chunk"] == 4
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(_raw(x), _raw(y))
+    assert (straight_run / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
+    # a budget may not shrink
+    assert train.cli([TINY, "--config.budget_episodes=3", f"--workdir={workdir}"]) == 2
+    assert "a budget may grow on resume, not shrink" in capsys.readouterr().err
+
+
 def test_workdir_of_another_config_is_refused(straight_run, capsys):
     assert train.cli([TINY, "--config.seed=5", f"--workdir={straight_run}"]) == 2
     assert "different config (fields ['seed'])" in capsys.readouterr().err

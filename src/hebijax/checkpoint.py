@@ -175,5 +175,11 @@ class Checkpointer:
         _check_restored(restored.state, abstract_items)
         return _from_items(restored.state, abstract_state), restored.host
 
+    def restore_host(self, step: int | None = None) -> dict:
+        """The host counters of `step` (default: latest) alone, without the state."""
+        step = self.latest_step() if step is None else step
+        args = ocp.args.Composite(host=ocp.args.JsonRestore())
+        return self._manager.restore(step, args=args).host
+
     def close(self) -> None:
         self._manager.close()

@@ -21,6 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from hebijax import env as henv
+from hebijax import replay as rb
 from hebijax import rewards, sharding, tasks
 from hebijax.config import ConfigError
 from hebijax.evaluate import SequenceRecord
@@ -200,6 +201,25 @@ class Experiment:
         return agent.init(
             self.agent_config, self.env_fns, keys, self.reward_index(), self.kl_init()
         )
+
+    def with_budget(self, budget_episodes: int) -> Experiment:
+        """This experiment as planned for another budget: only the replay's size differs."""
+        steps = budget_episodes * self.env_fns.episode_steps
+        return dataclasses.replace(
+            self, agent_config=dataclasses.replace(self.agent_config, total_env_steps=steps)
+        )
+
+    def replay_segments(self) -> int:
+        """S, the replay slots each lane holds (`replay.num_segments` of the budget)."""
+        c = self.agent_config
+        return rb.num_segments(c.replay_capacity, c.total_env_steps, c.segment_length)
+
+    def grow_replay(self, state: agent.TrainState) -> agent.TrainState:
+        """A state restored from a smaller budget, with every lane's replay grown to this one's
+        size (`replay.grow`: the same segments are sampled from the same keys)."""
+        segments = self.replay_segments()
+        grow = jax.jit(jax.vmap(lambda r: rb.grow(r, segments)))  # new shapes: nothing to donate
+        return state.replace(replay=grow(state.replay))
 
     def place(self, state: agent.TrainState) -> agent.TrainState:
         """Put a restored state where the chunk expects it (its lane shards, if any)."""

@@ -41,7 +41,7 @@ class ReplayState:
     data: Segment  # [S+1, ...]
     pos: jax.Array  # [] int32, slot being filled
     t: jax.Array  # [] int32, next transition index within slot `pos`
-    committed: jax.Array  # [] int32, segments committed so far
+    committed: jax.Array  # [] int32, segments committed so far (`grow` caps it at those held)
 
 
 def num_segments(capacity: int, total_env_steps: int | None, segment_length: int) -> int:
@@ -120,6 +120,30 @@ def add(
         pos=jnp.where(commit, (p + 1) % n_slots, p),
         t=jnp.where(commit | truncated_t, 0, t + 1),
         committed=state.committed + commit.astype(jnp.int32),
+    )
+
+
+def grow(state: ReplayState, segments: int) -> ReplayState:
+    """The same buffer with room for `segments` >= S committed slots (a run's budget extended).
+
+    Slots are unrolled so that the slot being filled lands at index S and the S slots before it
+    hold the committed segments, newest last; the new slots follow, empty. So the j-th newest
+    segment sits at (pos - 1 - j) mod (S + 1) before and at (S - 1 - j) after, and `sample`
+    draws the same segments from the same key. `committed` becomes the number held, min(committed,
+    S): the overwritten segments of a wrapped buffer are gone."""
+    old = capacity_segments(state)
+    if segments < old:
+        raise ValueError(f"grow to segments={segments}: the buffer holds {old} already")
+    n_old, extra = old + 1, segments - old
+
+    def unroll(x):  # [S+1, ...] -> [segments+1, ...]
+        x = jnp.roll(x, n_old - 1 - state.pos, axis=0)  # old slot pos -> index S
+        return jnp.concatenate([x, jnp.zeros((extra, *x.shape[1:]), x.dtype)], axis=0)
+
+    return state.replace(
+        data=jax.tree.map(unroll, state.data),
+        pos=jnp.full_like(state.pos, old),
+        committed=jnp.minimum(state.committed, old),
     )
 
 

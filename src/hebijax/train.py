@@ -41,7 +41,7 @@ from hebijax.sacx.agent import WallClockPacer
 
 CONTROL_DT_S = 0.025
 RECORD_KEYS = ("rewards", "intention", "step_in_episode", "episode", "info")
-# Fields a resumed run may change (the budget may not: it sizes the replay buffer).
+# Fields a resumed run may change; budget_episodes may also grow (the replay grows with it).
 RESUMABLE_CHANGES = {"log", "realtime"}
 
 
@@ -124,18 +124,27 @@ def process_local_creature(creature):
     return dataclasses.replace(creature, mjx_model=model)
 
 
-def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> None:
+def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> int | None:
     """Create DIR and write config.json; refuse a DIR that holds a run of another config (only
-    logging may change on resume). `write=False` (processes other than 0) only checks."""
+    logging may change on resume, and budget_episodes may grow). Returns the budget that
+    config.json held before (None for a new DIR). `write=False` (processes other than 0) only
+    checks."""
     resolved = json.loads(cfg.to_json_best_effort())
     path = workdir / "config.json"
+    previous_budget = None
     if write:
         workdir.mkdir(parents=True, exist_ok=True)
     if path.exists():
         # Fields added to hebijax after the run started count as their defaults.
         defaults = json.loads(configs.base_config().to_json_best_effort())
         old = with_defaults(json.loads(path.read_text()), defaults)
-        keys = (set(old) | set(resolved)) - RESUMABLE_CHANGES
+        previous_budget = old["budget_episodes"]
+        if cfg.budget_episodes < previous_budget:
+            raise ConfigError(
+                f"--config.budget_episodes={cfg.budget_episodes}: --workdir={workdir} holds a "
+                f"run planned for {previous_budget}; a budget may grow on resume, not shrink"
+            )
+        keys = (set(old) | set(resolved)) - RESUMABLE_CHANGES - {"budget_episodes"}
         diff = sorted(k for k in keys if old.get(k) != resolved.get(k))
         if diff:
             raise ConfigError(
@@ -144,6 +153,7 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> None:
             )
     if write:
         path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
+    return previous_budget
 
 
 def with_defaults(saved: dict, defaults: dict) -> dict:
@@ -255,6 +265,38 @@ def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
     }
 
 
+def restore_run_state(ckpt, exp: Experiment, cfg, previous_budget, workdir, primary: bool):
+    """(state, host) of the latest checkpoint. A checkpoint of a smaller budget (its host item
+    says which; older ones: the budget config.json held) is restored in that budget's shapes
+    and its replay grown to this budget's (`Experiment.grow_replay`)."""
+    saved = ckpt.restore_host().get("budget_episodes", previous_budget or cfg.budget_episodes)
+    source = exp if saved == cfg.budget_episodes else exp.with_budget(saved)
+    grows = source.replay_segments() != exp.replay_segments()
+    if grows and jax.process_count() > 1:
+        raise ConfigError(
+            f"--config.budget_episodes={cfg.budget_episodes}: growing a run planned for {saved} "
+            "episodes is supported on one process only; resume it there, or keep its budget"
+        )
+    abstract = jax.eval_shape(source.init_state)
+    if jax.process_count() > 1:  # lanes of other processes: restore into the shards
+        abstract = sharding.abstract_sharded(abstract, exp.mesh)
+        barrier("restore")  # orbax's own syncs are collectives too
+    state, host = ckpt.restore(abstract)
+    host = {k: v for k, v in host.items() if k != "budget_episodes"}
+    if grows:
+        state = exp.grow_replay(state)
+    state = exp.place(state)
+    if primary:
+        print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
+        if saved != cfg.budget_episodes:
+            print(
+                f"hebijax.train: budget {saved} -> {cfg.budget_episodes} episodes; replay "
+                f"{source.replay_segments()} -> {exp.replay_segments()} segments per lane",
+                file=sys.stderr,
+            )
+    return state, host
+
+
 def run(cfg, built: dict, workdir: pathlib.Path) -> int:
     """The host loop: chunks, logs, results, checkpoints, clean stop. Returns the exit code.
 
@@ -262,20 +304,13 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
     records, the stop vote and the checkpoint saves are collectives); only process 0 writes."""
     primary = is_primary()
     exp = build(cfg, built | {"creature": process_local_creature(built["creature"])})
-    prepare_workdir(workdir, cfg, write=False)  # every process refuses a foreign DIR alike
+    previous_budget = prepare_workdir(workdir, cfg, write=False)  # every process alike
     barrier("checked-workdir")  # ... before process 0 (re)writes config.json
     if primary:
         prepare_workdir(workdir, cfg)
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     if ckpt.latest_step() is not None:
-        abstract = jax.eval_shape(exp.init_state)
-        if jax.process_count() > 1:  # lanes of other processes: restore into the shards
-            abstract = sharding.abstract_sharded(abstract, exp.mesh)
-            barrier("restore")  # orbax's own syncs are collectives too
-        state, host = ckpt.restore(abstract)
-        state = exp.place(state)
-        if primary:
-            print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
+        state, host = restore_run_state(ckpt, exp, cfg, previous_budget, workdir, primary)
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
     rows = load_episode_rows(workdir, host["episodes"]) if primary else []
@@ -308,7 +343,7 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
         stopped = stop.agreed(f"after-chunk{host['chunk']}")
         last = host["chunk"] == total_chunks
         if last or stopped or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
-            ckpt.save(host["chunk"], state, host)
+            ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
             saved_at = host["chunk"]
         if primary:
             bar.update(cfg.chunk_episodes)
@@ -316,7 +351,7 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
         pacer.wait(exp.chunk_steps)
     bar.close()
     if stopped is not None and saved_at != host["chunk"]:
-        ckpt.save(host["chunk"], state, host)
+        ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
     ckpt.close()
     if tb is not None:
         tb.close()
