@@ -156,6 +156,16 @@ def test_tiny_run_writes_every_artifact(straight_run):
     assert list(straight_run.glob("tb/events.out.tfevents.*"))
 
 
+def assert_same_run(reference: pathlib.Path, workdir: pathlib.Path) -> None:
+    """Both workdirs ended at chunk 4 with bitwise equal states and episode records."""
+    a, host_a = _final_state(reference, [])
+    b, host_b = _final_state(workdir, [])
+    assert host_a["chunk"] == host_b["chunk"] == 4
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(_raw(x), _raw(y))
+    assert (reference / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
+
+
 def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
     """Train, interrupt with SIGINT after the first checkpoint, resume: bitwise the same run."""
     workdir = tmp_path / "resumed"
@@ -177,12 +187,7 @@ def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
     _, host = _final_state(workdir, [])
     assert 1 <= host["chunk"] < 4  # stopped early, with a checkpoint
     assert train.cli([TINY, f"--workdir={workdir}"]) == 0  # resumes to the budget
-    a, host_a = _final_state(straight_run, [])
-    b, host_b = _final_state(workdir, [])
-    assert host_a["chunk"] == host_b["chunk"] == 4
-    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
-        np.testing.assert_array_equal(_raw(x), _raw(y))
-    assert (straight_run / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
+    assert_same_run(straight_run, workdir)
 
 
 def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, capsys):
@@ -192,12 +197,7 @@ def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, caps
     assert train.cli([TINY, "--config.budget_episodes=2", f"--workdir={workdir}"]) == 0
     assert train.cli([TINY, f"--workdir={workdir}"]) == 0
     assert "budget 2 -> 4 episodes; replay 8 -> 16 segments per lane" in capsys.readouterr().err
-    a, host_a = _final_state(straight_run, [])
-    b, host_b = _final_state(workdir, [])
-    assert host_a["chunk"] == host_b["chunk"] == 4
-    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
-        np.testing.assert_array_equal(_raw(x), _raw(y))
-    assert (straight_run / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
+    assert_same_run(straight_run, workdir)
     # a budget may not shrink
     assert train.cli([TINY, "--config.budget_episodes=3", f"--workdir={workdir}"]) == 2
     assert "a budget may grow on resume, not shrink" in capsys.readouterr().err
