@@ -306,9 +306,11 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
         len(panels), 1, figsize=(6, 1.9 * len(panels)), sharex=True, squeeze=False
     )
     axes_list = list(axes[:, 0])
+    lane_arms = run.results.get("meta", {}).get("lane_arms") or []
+    arm = lambda lane: f" ({lane_arms[lane]})" if lane < len(lane_arms) and lane_arms[lane] else ""
     for ax, (key, series) in zip(axes_list, panels, strict=True):
         for lane, pts in series.items():
-            ax.plot(*zip(*pts, strict=True), lw=1, label=f"lane {lane}")
+            ax.plot(*zip(*pts, strict=True), lw=1, label=f"lane {lane}{arm(lane)}")
         ax.set_ylabel(key, fontsize=7)
         if key in LOG_PANELS:
             ax.set_yscale("log")
