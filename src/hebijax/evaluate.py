@@ -166,6 +166,12 @@ def write_results(path: pathlib.Path, lanes: Sequence[dict], meta: dict) -> dict
     return results
 
 
+def read_episode_rows(workdir: pathlib.Path) -> list[dict]:
+    """The rows of a run's ``episodes.jsonl`` (one per lane and episode)."""
+    text = (pathlib.Path(workdir) / "episodes.jsonl").read_text()
+    return [json.loads(x) for x in text.splitlines() if x]
+
+
 def records_from_rows(rows: Sequence[dict], lane: int) -> list[SequenceRecord]:
     """A lane's records from ``episodes.jsonl`` rows (``hebijax.train`` writes them)."""
     return [
@@ -207,7 +213,7 @@ def rescore_run(workdir: pathlib.Path) -> dict:
     workdir = pathlib.Path(workdir)
     cfg = json.loads((workdir / "config.json").read_text())
     old = json.loads((workdir / "results.json").read_text())
-    rows = [json.loads(x) for x in (workdir / "episodes.jsonl").read_text().splitlines() if x]
+    rows = read_episode_rows(workdir)
     meta = old["meta"]
     lane_tasks = meta.get("lane_tasks") or [meta["tasks"]] * len(old["lanes"])
     steps, window, rate = (
@@ -244,7 +250,7 @@ def first_sequence_strip(records: Sequence[SequenceRecord], fall_tilt: float = F
 def episode_strips(workdir: pathlib.Path) -> list[str]:
     """`first_sequence_strip` of every lane of a run, each prefixed "lane E (arm):"."""
     workdir = pathlib.Path(workdir)
-    rows = [json.loads(x) for x in (workdir / "episodes.jsonl").read_text().splitlines() if x]
+    rows = read_episode_rows(workdir)
     lanes = sorted({r["lane"] for r in rows})
     arms = {}
     if (workdir / "results.json").exists():

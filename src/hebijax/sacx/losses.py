@@ -19,9 +19,9 @@ with the online critic, frozen (the seed prints -alpha log pi: maximise Q + alph
 Saturation guard (not in the seed; Finding 9 of docs/results/README.md): the heads end in tanh,
 and Adam's per-parameter steps can drive a pre-tanh output z past |z| ~ 8, where XLA's float32
 tanh is exactly +-1 (from 7.999 on the CPU, `tests/test_losses.py`) and its gradient exactly 0:
-that output is then frozen for good. With a weight w > 0
-the policy loss adds w * mean(relu(|z| - z_max)^2) over every head output (means and spreads),
-which leaves tanh(z) free inside [-tanh(z_max), tanh(z_max)] and keeps its gradient alive.
+that output is then frozen for good. With a weight w > 0 the policy loss adds
+w * mean(relu(|z| - z_max)^2) over every head output (means and spreads), which leaves tanh(z)
+free inside [-tanh(z_max), tanh(z_max)] and keeps its gradient alive.
 """
 
 import functools
