@@ -29,13 +29,20 @@ def device_header() -> str:
         mjx_version = md.version("mujoco-mjx")
     except Exception:  # noqa: BLE001 - a header must never fail the benchmark
         mjx_version = "n/a"
+    try:
+        from mujoco.mjx import warp as mjx_warp
+
+        warp = f", warp-lang {mjx_warp.warp.__version__}" if mjx_warp.WARP_INSTALLED else ""
+    except Exception:  # noqa: BLE001
+        warp = ""
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     cmd = " ".join(shlex.quote(a) for a in [pathlib.Path(sys.executable).name, *sys.argv])
     return (
         f"- date: {now}\n- device: {dev.platform} / {kind} (x{jax.device_count()}), host "
         f"{platform.processor() or platform.machine()}\n- versions: python "
         f"{platform.python_version()}, jax {jax.__version__}, mujoco {mujoco.__version__}, "
-        f"mujoco-mjx {mjx_version}\n- XLA_FLAGS: `{os.environ.get('XLA_FLAGS', '') or '(none)'}`\n"
+        f"mujoco-mjx {mjx_version}{warp}\n"
+        f"- XLA_FLAGS: `{os.environ.get('XLA_FLAGS', '') or '(none)'}`\n"
         f"- command: `{cmd}`\n"
     )
 

@@ -10,6 +10,8 @@ For each creature and batch B, on whatever device JAX has:
   (ctrl 0, no actuator model), physics steps/s.
 - warp: the same raw loop on `mjx.put_model(..., impl="warp")` when `warp` imports, else the row
   says "warp not installed".
+- `--impl jax,warp`: the env rows for each MJX implementation (`creatures.with_physics_impl`,
+  sized for B worlds); the Warp row is labelled "env (hebijax.env.step, warp)". Default: jax.
 - MuJoCo C: `mujoco.mj_step` on one CPU thread for the same model (single-robot baseline).
 Compile time (trace+lower, XLA compile) is reported apart from run time (median of --reps calls,
 each blocked with block_until_ready).
@@ -48,6 +50,7 @@ def parse(argv=None):
         "--opt", action="append", default=[], metavar="FIELD=VALUE", help="MjModel.opt override"
     )
     p.add_argument("--substeps", type=int, default=None, help="physics steps per control step")
+    p.add_argument("--impl", default="jax", help="env rows' MJX implementations: jax, warp or both")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     return p.parse_args(argv)
 
@@ -119,12 +122,18 @@ def variant(creature, args):
     return creatures.with_physics(creature, timestep=timestep, opt=opt)
 
 
-def bench_env(creature, b: int, args) -> list:
+def bench_env(creature, b: int, args, impl: str = "jax") -> list:
     import jax
 
+    from hebijax import creatures
     from hebijax import env as henv
 
     config = env_config(args)
+    label = "env (hebijax.env.step)" if impl == "jax" else f"env (hebijax.env.step, {impl})"
+    try:
+        creature = creatures.with_physics_impl(creature, impl, worlds=b)
+    except (RuntimeError, ValueError) as err:
+        return [creature.spec.name, label, b, f"not run: {str(err)[:80]}", "", "", "", ""]
     keys = jax.random.split(jax.random.key(0), b)
     reset = jax.jit(jax.vmap(lambda k: henv.reset(creature, config, k)[0]))
     states = jax.block_until_ready(reset(keys))
@@ -134,7 +143,7 @@ def bench_env(creature, b: int, args) -> list:
     env_rate = b * args.steps / run_s
     return [
         creature.spec.name,
-        "env (hebijax.env.step)",
+        label,
         b,
         env_rate,
         env_rate * config.n_substeps,
@@ -200,12 +209,15 @@ def main(argv=None) -> None:
     with contextlib.redirect_stdout(io.StringIO()):  # mjx prints a "Failed to import warp" notice
         from hebijax import creatures
     rows = []
+    impls = [i.strip() for i in args.impl.split(",") if i.strip()]
+    if not impls or any(i not in creatures.PHYSICS_IMPLS for i in impls):
+        raise SystemExit(f"--impl {args.impl!r}: allowed a comma list of {creatures.PHYSICS_IMPLS}")
     for name in [c.strip() for c in args.creatures.split(",") if c.strip()]:
         creature = variant(creatures.load(name), args)
         rows.append(bench_mujoco_c(creature, args.mjc_steps))
         print(common.markdown_table(HEADERS, rows[-1:]).splitlines()[-1], flush=True)
         for b in args.batch:
-            runs = [bench_env(creature, b, args)]
+            runs = [bench_env(creature, b, args, impl) for impl in impls]
             if not args.skip_raw:
                 runs += [bench_raw(creature, b, args, "jax"), bench_raw(creature, b, args, "warp")]
             for row in runs:

@@ -82,6 +82,10 @@ def base_config() -> ml_collections.ConfigDict:
     # (e.g. "ls_iterations=4"). env.n_substeps != 10 also changes the physics step to
     # env.control_dt / env.n_substeps (e.g. 5 substeps = 5 ms). benchmarks/NOTES.md.
     c.physics_opt = ""
+    # The MJX implementation that steps the physics: "jax" (MJX's own; every platform, the
+    # shipped default) or "warp" (MuJoCo Warp through MJX: needs the warp-lang package; its
+    # kernels are written for NVIDIA GPUs). Same model and env; benchmarks/NOTES.md compares them.
+    c.physics_impl = "jax"
     # Hyper-parameter arms side by side in one program, each with all the run's lanes (same
     # seeds, so arm lanes are paired): "name:field=value,...;name2:..." over the per-lane agent
     # fields (agent.PER_LANE_FIELDS: the trust region, the saturation guard), e.g.
@@ -216,6 +220,14 @@ def validate(cfg) -> dict:
     if not 0 < cfg.eval.success_rate <= 1:
         raise ConfigError(f"config.eval.success_rate={cfg.eval.success_rate!r}: must be in (0, 1]")
     creature = creatures.load(cfg.creature, terrain=cfg.terrain)
+    impl = cfg.get("physics_impl", "jax")
+    if impl not in creatures.PHYSICS_IMPLS:
+        raise ConfigError(f"config.physics_impl={impl!r}: allowed {creatures.PHYSICS_IMPLS}")
+    if impl == "warp" and not creatures.warp_installed():
+        raise ConfigError(
+            "config.physics_impl='warp' needs NVIDIA Warp: pip install warp-lang==1.18.0 (the "
+            "version mujoco-mjx 3.17 asks for), or use 'jax'"
+        )
     env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
     creature = creatures.with_physics(
         creature,

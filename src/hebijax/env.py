@@ -196,7 +196,12 @@ def _model(creature, state: EnvState) -> mjx.Model:
 
 
 def _refresh(model: mjx.Model, data: mjx.Data) -> mjx.Data:
-    """Kinematics and com velocities of the current qpos/qvel (mjx.step leaves them stale)."""
+    """Kinematics and com velocities of the current qpos/qvel (mjx.step leaves them stale).
+
+    MJX's Warp implementation has no separate com_vel, so there it is a whole mjx.forward (its
+    contacts and constraint forces are then of the new state too; nothing here reads them)."""
+    if model.impl == mjx.Impl.WARP:
+        return mjx.forward(model, data)
     data = mjx.kinematics(model, data)
     data = mjx.com_pos(model, data)
     return mjx.com_vel(model, data)
@@ -217,7 +222,7 @@ def reset(creature, config: EnvConfig, key: jax.Array):
     fields = _randomise_model(creature, config, k_model)
     model = creature.mjx_model.replace(**fields)
     qpos = jnp.asarray(spec.init_qpos, jnp.float32)
-    data = mjx.make_data(creature.mj_model).replace(qpos=qpos)
+    data = creature.make_data().replace(qpos=qpos)
     data = _refresh(model, data)
     params = _actuator_params(creature, config, k_act)
     alpha = jnp.asarray(spec.default_pose, jnp.float32)

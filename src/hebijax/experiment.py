@@ -20,9 +20,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from hebijax import creatures, rewards, sharding, tasks
 from hebijax import env as henv
 from hebijax import replay as rb
-from hebijax import rewards, sharding, tasks
 from hebijax.config import ConfigError
 from hebijax.evaluate import SequenceRecord
 from hebijax.sacx import agent
@@ -243,6 +243,8 @@ def build(cfg, built: dict) -> Experiment:
     creature, names, env_cfg = built["creature"], built["tasks"], built["env"]
     env_cfg = dataclasses.replace(env_cfg, use_target="reach_target" in names)
     per_lane = bool(cfg.task_per_lane)
+    lanes = cfg.num_seeds * (len(names) if per_lane else 1) * max(1, len(built.get("arms", ())))
+    creature = creatures.with_physics_impl(creature, cfg.get("physics_impl", "jax"), lanes)
     env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift, 1 if per_lane else 0)
     offset, scale = observation_scaling(creature, env_cfg)
     agent_cfg = dataclasses.replace(built["agent"], obs_offset=offset, obs_scale=scale)

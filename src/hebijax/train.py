@@ -303,6 +303,11 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
     On several processes every one runs this loop in lock step (the chunk, the gathers of its
     records, the stop vote and the checkpoint saves are collectives); only process 0 writes."""
     primary = is_primary()
+    if jax.process_count() > 1 and cfg.get("physics_impl", "jax") != "jax":
+        raise ConfigError(
+            f"config.physics_impl={cfg.physics_impl!r} runs in one process only (not built for "
+            f"{jax.process_count()}); use 'jax'"
+        )
     exp = build(cfg, built | {"creature": process_local_creature(built["creature"])})
     previous_budget = prepare_workdir(workdir, cfg, write=False)  # every process alike
     barrier("checked-workdir")  # ... before process 0 (re)writes config.json

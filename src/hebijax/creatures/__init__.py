@@ -34,7 +34,10 @@ __all__ = [
     "joint_kind",
     "with_action_range",
     "with_physics",
+    "with_physics_impl",
 ]
+
+PHYSICS_IMPLS = ("jax", "warp")
 
 _DESIGNS: dict[str, Callable[[], Design]] = {
     "daisy6": lambda: zoo.daisy("daisy6", ("lf", "rf", "lm", "rm", "lb", "rb")),
@@ -156,6 +159,45 @@ def with_physics(
     return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=creature.spec)
 
 
+def warp_installed() -> bool:
+    """Whether MJX can use its Warp implementation here (the `warp-lang` package imports)."""
+    from mujoco.mjx import warp as mjx_warp
+
+    return bool(mjx_warp.WARP_INSTALLED)
+
+
+def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creature:
+    """The creature on MJX implementation `impl` ("jax" or "warp"), for up to `worlds` robots
+    stepped side by side in one program (vmapped lanes).
+
+    Warp needs its buffers sized up front: per world the larger of the JAX implementation's
+    contact and constraint-row counts (every candidate contact of the model, so no overflow) and
+    MuJoCo Warp's default guesses; contacts are pooled over all worlds (`naconmax`). Returns
+    `creature` itself for "jax" on a JAX model. ValueError names an unknown impl; RuntimeError
+    says how to install Warp when it is missing.
+    """
+    if impl not in PHYSICS_IMPLS:
+        raise ValueError(f"physics impl {impl!r}: allowed {PHYSICS_IMPLS}")
+    if not isinstance(worlds, int) or worlds < 1:
+        raise ValueError(f"worlds must be an int >= 1, got {worlds!r}")
+    if impl == creature.physics_impl == "jax":
+        return creature
+    m = creature.mj_model
+    if impl == "jax":
+        return dataclasses.replace(creature, mjx_model=mjx.put_model(m), data_sizes=())
+    if not warp_installed():
+        raise RuntimeError(
+            "physics impl 'warp' needs NVIDIA Warp: pip install warp-lang==1.18.0 (the version "
+            "mujoco-mjx 3.17 asks for), or use 'jax'"
+        )
+    jax_data = mjx.make_data(m)._impl  # [C] candidate contacts, [R, nv] constraint rows
+    contacts = max(int(jax_data.contact.dist.shape[0]), 48)  # 48: MuJoCo Warp's default here
+    rows = max(int(jax_data.efc_J.shape[0]), 64)
+    sizes = (("naconmax", contacts * worlds), ("njmax", rows))
+    model = mjx.put_model(m, impl="warp")
+    return dataclasses.replace(creature, mjx_model=model, data_sizes=sizes)
+
+
 def joint_kind(name: str) -> str:
     """The joint kind of a joint name: its last '_' part ('lf_knee' -> 'knee')."""
     return name.rsplit("_", 1)[-1]
@@ -185,4 +227,4 @@ def with_action_range(
             straighten, fold = pairs[kind]
             low[i], high[i] = (-straighten, fold) if default >= 0 else (-fold, straighten)
     spec = dataclasses.replace(s, action_low=tuple(low), action_high=tuple(high))
-    return Creature(mj_model=creature.mj_model, mjx_model=creature.mjx_model, spec=spec)
+    return dataclasses.replace(creature, spec=spec)

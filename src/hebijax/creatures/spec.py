@@ -53,11 +53,27 @@ class Creature:
     """A compiled creature. Not a pytree: jitted code closes over it.
 
     Hashed and compared by identity (`eq=False`), so it can also be a static jit argument.
+    `data_sizes` are `mjx.make_data`'s buffer sizes for MJX's Warp implementation (naconmax:
+    contacts of all worlds together, njmax: constraint rows per world); empty for JAX
+    (`creatures.with_physics_impl`).
     """
 
     mj_model: mujoco.MjModel
     mjx_model: mjx.Model
     spec: CreatureSpec
+    data_sizes: tuple[tuple[str, int], ...] = ()
+
+    @property
+    def physics_impl(self) -> str:
+        """The MJX implementation of `mjx_model`: "jax" or "warp"."""
+        return str(self.mjx_model.impl.name).lower()
+
+    def make_data(self) -> mjx.Data:
+        """`mjx.make_data` of this creature's implementation (one world, default state)."""
+        impl = self.physics_impl
+        if impl == "jax":
+            return mjx.make_data(self.mj_model)
+        return mjx.make_data(self.mj_model, impl=impl, **dict(self.data_sizes))
 
 
 def _id(m: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:

@@ -1,0 +1,103 @@
+"""config.physics_impl: MJX's JAX or Warp implementation under the same hebijax env.
+
+The Warp tests run where `warp-lang` imports (CI installs it: its kernels also run on the CPU);
+elsewhere they are skipped with the reason.
+"""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from hebijax import configs, creatures, experiment
+from hebijax import env as henv
+from hebijax.config import ConfigError
+
+needs_warp = pytest.mark.skipif(not creatures.warp_installed(), reason="warp-lang not installed")
+
+
+def test_physics_impl_is_validated_with_the_allowed_values():
+    cfg = configs.base_config()
+    cfg.physics_impl = "cuda"
+    with pytest.raises(
+        ConfigError, match=r"config\.physics_impl='cuda': allowed \('jax', 'warp'\)"
+    ):
+        configs.validate(cfg)
+    with pytest.raises(ValueError, match=r"physics impl 'cpp': allowed \('jax', 'warp'\)"):
+        creatures.with_physics_impl(creatures.load("daisy4"), "cpp")
+    with pytest.raises(ValueError, match="worlds must be an int >= 1, got 0"):
+        creatures.with_physics_impl(creatures.load("daisy4"), "jax", worlds=0)
+
+
+def test_jax_impl_is_the_shipped_creature_itself():
+    shipped = creatures.load("daisy4")
+    assert shipped.physics_impl == "jax" and shipped.data_sizes == ()
+    assert creatures.with_physics_impl(shipped, "jax", worlds=8) is shipped
+
+
+def test_missing_warp_is_a_clear_config_error(monkeypatch):
+    monkeypatch.setattr(creatures, "warp_installed", lambda: False)
+    cfg = configs.base_config()
+    cfg.physics_impl = "warp"
+    with pytest.raises(ConfigError, match=r"physics_impl='warp' needs NVIDIA Warp: pip install"):
+        configs.validate(cfg)
+    with pytest.raises(RuntimeError, match="pip install warp-lang==1.18.0"):
+        creatures.with_physics_impl(creatures.load("daisy4"), "warp")
+
+
+@needs_warp
+def test_warp_buffers_cover_every_candidate_contact_of_every_world():
+    c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=3)
+    assert c.physics_impl == "warp"
+    sizes = dict(c.data_sizes)
+    # daisy4: 16 candidate contacts and 72 constraint rows in MJX-JAX, below MuJoCo Warp's
+    # default guesses of 48 contacts and 64 rows per world, so those are taken.
+    assert sizes == {"naconmax": 48 * 3, "njmax": 72}
+    assert c.spec is creatures.load("daisy4").spec
+
+
+@needs_warp
+def test_warp_env_matches_jax_env_lane_by_lane():
+    # Three lanes with their own randomised models (friction, masses) and random actions: after
+    # 30 control steps (0.75 s, contacts made and broken) every lane's observation and torso
+    # height agree between the implementations, so no lane lost contacts to a shared buffer.
+    jax_c = creatures.load("daisy4")
+    warp_c = creatures.with_physics_impl(jax_c, "warp", worlds=3)
+    cfg = henv.EnvConfig()
+    keys = jax.random.split(jax.random.key(3), 3)
+    low, high = np.asarray(jax_c.spec.action_low), np.asarray(jax_c.spec.action_high)
+    actions = jax.random.uniform(jax.random.key(4), (30, 3, jax_c.spec.act_dim))
+    actions = jnp.asarray(low + (high - low) * actions)  # [T, B, A]
+
+    def rollout(c):
+        state, obs0, _ = jax.vmap(lambda k: henv.reset(c, cfg, k))(keys)
+
+        def body(s, a):
+            s, obs, _, info = jax.vmap(lambda s_, a_: henv.step(c, cfg, s_, a_))(s, a)
+            return s, (obs, info["privileged"]["height"])
+
+        _, (obs, height) = jax.lax.scan(body, state, actions)
+        return obs0, obs, height  # [B, O], [T, B, O], [T, B]
+
+    obs0_j, obs_j, z_j = jax.jit(lambda: rollout(jax_c))()
+    obs0_w, obs_w, z_w = jax.jit(lambda: rollout(warp_c))()
+    np.testing.assert_allclose(obs0_w, obs0_j, atol=1e-5)
+    assert not np.isnan(obs_w).any()
+    np.testing.assert_allclose(z_w, z_j, atol=2e-3)  # m
+    assert (
+        np.abs(obs_w - obs_j).max() < 0.05
+    )  # scaled and raw readings, float32 chaos over 30 steps
+    assert np.abs(obs_w - obs_j).mean() < 1e-3
+
+
+@needs_warp
+def test_experiment_sizes_warp_for_all_its_lanes():
+    cfg = configs.base_config()
+    cfg.physics_impl, cfg.num_seeds = "warp", 3
+    cfg.tasks, cfg.task_per_lane, cfg.agent.scheduler = "stand_upright,lift_foot_1", True, "fixed"
+    exp = experiment.build(cfg, configs.validate(cfg))
+    assert exp.num_lanes == 6
+    assert dict(exp.creature.data_sizes)["naconmax"] == 48 * 6
+    assert dataclasses.replace(exp.creature).physics_impl == "warp"
