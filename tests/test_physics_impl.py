@@ -101,3 +101,25 @@ def test_experiment_sizes_warp_for_all_its_lanes():
     assert exp.num_lanes == 6
     assert dict(exp.creature.data_sizes)["naconmax"] == 48 * 6
     assert dataclasses.replace(exp.creature).physics_impl == "warp"
+
+
+@needs_warp
+@pytest.mark.slow
+def test_warp_run_resumed_with_a_grown_budget_equals_a_straight_run(tmp_path):
+    # Exact resume holds on Warp too: its state (the Warp Data's own fields included) survives
+    # the checkpoint bitwise, and its CPU kernels are deterministic. ~3 min on 2 CPU cores.
+    import test_train
+
+    from hebijax import train
+
+    args = [test_train.TINY, "--config.physics_impl=warp", "--config.log.tensorboard=False"]
+    straight, grown = tmp_path / "straight", tmp_path / "grown"
+    assert train.cli([*args, f"--workdir={straight}"]) == 0
+    assert train.cli([*args, "--config.budget_episodes=2", f"--workdir={grown}"]) == 0
+    assert train.cli([*args, f"--workdir={grown}"]) == 0
+    a, host_a = test_train.final_state(straight, args[1:])
+    b, host_b = test_train.final_state(grown, args[1:])
+    assert host_a["chunk"] == host_b["chunk"] == 4
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(test_train.raw(x), test_train.raw(y))
+    assert (straight / "episodes.jsonl").read_text() == (grown / "episodes.jsonl").read_text()

@@ -117,13 +117,13 @@ def test_missing_workdir_and_unknown_flag(capsys):
     assert "--workdir=DIR is required" in err and "unknown flags ['verbose']" in err
 
 
-def _raw(x):
+def raw(x):
     if jax.numpy.issubdtype(x.dtype, jax.dtypes.prng_key):
         return np.asarray(jax.random.key_data(x))
     return np.asarray(x)
 
 
-def _final_state(workdir: pathlib.Path, cfg_args):
+def final_state(workdir: pathlib.Path, cfg_args):
     cfg, built, _ = train.parse_and_validate([TINY, *cfg_args, f"--workdir={workdir}"])
     from hebijax.experiment import build
 
@@ -158,11 +158,11 @@ def test_tiny_run_writes_every_artifact(straight_run):
 
 def assert_same_run(reference: pathlib.Path, workdir: pathlib.Path) -> None:
     """Both workdirs ended at chunk 4 with bitwise equal states and episode records."""
-    a, host_a = _final_state(reference, [])
-    b, host_b = _final_state(workdir, [])
+    a, host_a = final_state(reference, [])
+    b, host_b = final_state(workdir, [])
     assert host_a["chunk"] == host_b["chunk"] == 4
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
-        np.testing.assert_array_equal(_raw(x), _raw(y))
+        np.testing.assert_array_equal(raw(x), raw(y))
     assert (reference / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
 
 
@@ -184,7 +184,7 @@ def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
     finally:
         signal.signal(signal.SIGINT, previous)
     watcher.join()
-    _, host = _final_state(workdir, [])
+    _, host = final_state(workdir, [])
     assert 1 <= host["chunk"] < 4  # stopped early, with a checkpoint
     assert train.cli([TINY, f"--workdir={workdir}"]) == 0  # resumes to the budget
     assert_same_run(straight_run, workdir)
