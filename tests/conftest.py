@@ -54,5 +54,17 @@ def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory) -> pathlib.Path:
-    """One tiny run per test session, shared by the render and notebook tests."""
-    return build_tiny_run(tmp_path_factory.getbasetemp())
+    """One tiny run per test session, shared by the train, render and notebook tests. Under
+    pytest-xdist the workers share it: the first to get the lock trains it (~2.5 min on a cold
+    2-core CI machine, most of it XLA compile), the others wait for it and read it."""
+    import fcntl
+
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the root that all workers' temp dirs share
+    with open(base / "hebijax_tiny_run.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            return build_tiny_run(base)
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)

@@ -135,11 +135,10 @@ def final_state(workdir: pathlib.Path, cfg_args):
 
 
 @pytest.fixture(scope="module")
-def straight_run(tmp_path_factory):
-    """4 chunks of the tiny config in one go: the reference for exact resume."""
-    workdir = tmp_path_factory.mktemp("straight")
-    assert train.cli([TINY, f"--workdir={workdir}"]) == 0
-    return workdir
+def straight_run(tiny_run):
+    """4 chunks of the tiny config (`TINY`, no overrides) in one go: the reference for exact
+    resume. It is the session's shared tiny run (conftest.tiny_run: the same command)."""
+    return tiny_run
 
 
 def test_tiny_run_writes_every_artifact(straight_run):
@@ -264,21 +263,47 @@ TINY_OVERRIDES = [
 ]
 
 
-@pytest.mark.parametrize(
-    "spec",
-    [
-        "multi_task.py:daisy4",  # SAC-U, K = 3
-        "reach_target.py:daisy4,sac_q",  # SAC-Q, target in the observation, K = 4
-        "rough_terrain.py:daisy4,4",  # pedestals resampled at reset
-        "skates.py:florence_skates,single",  # passive wheels, plate-free feet
-        "real_robot.py",  # one 20 s sequence per episode, K = 6
-    ],
-)
-def test_experiment_family_runs_one_tiny_chunk(spec, tmp_path):
-    """Each family's real config, shrunk to a 20-step episode and tiny networks, trains a chunk."""
+FAMILIES = [
+    "multi_task.py:daisy4",  # SAC-U, K = 3
+    "reach_target.py:daisy4,sac_q",  # SAC-Q, target in the observation, K = 4
+    "rough_terrain.py:daisy4,4",  # pedestals resampled at reset
+    "skates.py:florence_skates,single",  # passive wheels, plate-free feet
+    "real_robot.py",  # one 20 s sequence per episode, K = 6
+]
+
+
+def family_overrides(spec: str) -> list[str]:
+    """TINY_OVERRIDES for experiments/`spec` (real_robot.py keeps its one-sequence episodes)."""
     extra = list(TINY_OVERRIDES)
     if spec == "real_robot.py":
-        extra[3] = "--config.env.sequence_steps=20"  # the family's one-sequence episodes
+        extra[3] = "--config.env.sequence_steps=20"
+    return extra
+
+
+@pytest.mark.parametrize("spec", FAMILIES)
+def test_experiment_family_traces_one_tiny_chunk(spec, tmp_path):
+    """Each family's real config, shrunk, builds and its whole train chunk traces (abstractly:
+    no XLA compile, which costs ~3 min per family on a 2-core CPU; the slow test below runs it),
+    with the records' shapes the host loop expects."""
+    from hebijax.experiment import build
+
+    args = [f"--config={EXPERIMENTS / spec}", *family_overrides(spec), f"--workdir={tmp_path}"]
+    cfg, built, _ = train.parse_and_validate(args)
+    exp = build(cfg, built)
+    state = jax.eval_shape(exp.init_state)
+    _, metrics = jax.eval_shape(exp.train_chunk, state, exp.chunk_key(0))
+    lanes, steps = exp.num_lanes, exp.chunk_steps
+    assert metrics["rewards"].shape == (lanes, steps, exp.env_fns.reward_dim)
+    assert metrics["intention"].shape == (lanes, steps)
+    assert exp.env_fns.num_tasks == len(exp.task_names)
+    assert all(v.shape == (lanes,) for v in metrics["learner"].values())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("spec", FAMILIES)
+def test_experiment_family_runs_one_tiny_chunk(spec, tmp_path):
+    """Each family's real config, shrunk to a 20-step episode and tiny networks, trains a chunk."""
+    extra = family_overrides(spec)
     code = train.cli([f"--config={EXPERIMENTS / spec}", *extra, f"--workdir={tmp_path}"])
     assert code == 0
     results = json.loads((tmp_path / "results.json").read_text())
@@ -390,3 +415,15 @@ def test_arms_parse_to_per_lane_rows():
         "half": [0.5, 0, 0, 0, 0],
         "guard": [0, 0, 0, 0, 2],
     }
+
+
+@pytest.mark.parametrize(
+    "seeds, tasks, per_lane, arms, expected",
+    [(3, 2, False, 0, 3), (3, 2, True, 0, 6), (2, 3, True, 2, 12), (1, 4, False, 3, 3)],
+)
+def test_lane_count_is_the_length_of_the_lane_layout(seeds, tasks, per_lane, arms, expected):
+    from hebijax.experiment import lane_count, lane_layout
+
+    names = tuple(f"t{i}" for i in range(tasks))
+    assert lane_count(seeds, tasks, per_lane, arms) == expected
+    assert len(lane_layout(names, seeds, per_lane, max(1, arms))) == expected

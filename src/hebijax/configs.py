@@ -225,8 +225,7 @@ def validate(cfg) -> dict:
         raise ConfigError(f"config.physics_impl={impl!r}: allowed {creatures.PHYSICS_IMPLS}")
     if impl == "warp" and not creatures.warp_installed():
         raise ConfigError(
-            "config.physics_impl='warp' needs NVIDIA Warp: pip install warp-lang==1.18.0 (the "
-            "version mujoco-mjx 3.17 asks for), or use 'jax'"
+            f"config.physics_impl='warp' needs NVIDIA Warp: {creatures.WARP_INSTALL_HINT}"
         )
     env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
     creature = creatures.with_physics(

@@ -110,6 +110,11 @@ def lane_layout(
     return one_arm * num_arms
 
 
+def lane_count(num_seeds: int, num_tasks: int, task_per_lane: bool, num_arms: int = 1) -> int:
+    """How many lanes `lane_layout` lays out (num_arms 0 counts as one arm)."""
+    return num_seeds * (num_tasks if task_per_lane else 1) * max(1, num_arms)
+
+
 def arm_names(arms_text: str) -> list[str]:
     """The arm names of a config.arms string (config.json's), [""] when it has none."""
     from hebijax.configs import split_arms
@@ -144,7 +149,7 @@ class Experiment:
 
     @property
     def lanes_per_arm(self) -> int:
-        return self.num_seeds * (len(self.task_names) if self.task_per_lane else 1)
+        return lane_count(self.num_seeds, len(self.task_names), self.task_per_lane)
 
     @property
     def num_lanes(self) -> int:
@@ -243,7 +248,7 @@ def build(cfg, built: dict) -> Experiment:
     creature, names, env_cfg = built["creature"], built["tasks"], built["env"]
     env_cfg = dataclasses.replace(env_cfg, use_target="reach_target" in names)
     per_lane = bool(cfg.task_per_lane)
-    lanes = cfg.num_seeds * (len(names) if per_lane else 1) * max(1, len(built.get("arms", ())))
+    lanes = lane_count(cfg.num_seeds, len(names), per_lane, len(built.get("arms", ())))
     creature = creatures.with_physics_impl(creature, cfg.get("physics_impl", "jax"), lanes)
     env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift, 1 if per_lane else 0)
     offset, scale = observation_scaling(creature, env_cfg)

@@ -159,6 +159,10 @@ def with_physics(
     return Creature(mj_model=m, mjx_model=mjx.put_model(m), spec=creature.spec)
 
 
+# What to do when Warp is asked for and missing: 1.18.0 is the version mujoco-mjx 3.17 asks for.
+WARP_INSTALL_HINT = "pip install warp-lang==1.18.0, or use 'jax'"
+
+
 def warp_installed() -> bool:
     """Whether MJX can use its Warp implementation here (the `warp-lang` package imports)."""
     from mujoco.mjx import warp as mjx_warp
@@ -186,10 +190,7 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
     if impl == "jax":
         return dataclasses.replace(creature, mjx_model=mjx.put_model(m), data_sizes=())
     if not warp_installed():
-        raise RuntimeError(
-            "physics impl 'warp' needs NVIDIA Warp: pip install warp-lang==1.18.0 (the version "
-            "mujoco-mjx 3.17 asks for), or use 'jax'"
-        )
+        raise RuntimeError(f"physics impl 'warp' needs NVIDIA Warp: {WARP_INSTALL_HINT}")
     jax_data = mjx.make_data(m)._impl  # [C] candidate contacts, [R, nv] constraint rows
     contacts = max(int(jax_data.contact.dist.shape[0]), 48)  # 48: MuJoCo Warp's default here
     rows = max(int(jax_data.efc_J.shape[0]), 64)
