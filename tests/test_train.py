@@ -135,10 +135,14 @@ def final_state(workdir: pathlib.Path, cfg_args):
 
 
 @pytest.fixture(scope="module")
-def straight_run(tiny_run):
-    """4 chunks of the tiny config (`TINY`, no overrides) in one go: the reference for exact
-    resume. It is the session's shared tiny run (conftest.tiny_run: the same command)."""
-    return tiny_run
+def straight_run(tmp_path_factory):
+    """4 chunks of the tiny config in one go: the reference for exact resume. Trained here, in
+    this worker, rather than reusing conftest's shared tiny run (the same command): with that
+    one, the resume tests took 177-181 s instead of 62-71 s in a warm full CI run (2026-12-17,
+    cause not found)."""
+    workdir = tmp_path_factory.mktemp("straight")
+    assert train.cli([TINY, f"--workdir={workdir}"]) == 0
+    return workdir
 
 
 def test_tiny_run_writes_every_artifact(straight_run):
