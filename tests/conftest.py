@@ -54,7 +54,7 @@ def build_tiny_run(base: pathlib.Path) -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory) -> pathlib.Path:
-    """One tiny run per test session, shared by the train, render and notebook tests. Under
+    """One tiny run per test session, shared by the render and notebook tests. Under
     pytest-xdist the workers share it: the first to get the lock trains it (~2.5 min on a cold
     2-core CI machine, most of it XLA compile), the others wait for it and read it."""
     import fcntl
