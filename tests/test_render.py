@@ -123,6 +123,23 @@ def test_cli_png_in_video_mode_writes_a_contact_sheet(tiny_run, tmp_path, capsys
     assert "--frames=0" in capsys.readouterr().err
 
 
+def test_cli_lane_all_writes_one_sheet_row_per_lane(tiny_run, tmp_path, capsys):
+    out = tmp_path / "lanes.png"
+    argv = ["--workdir", str(tiny_run), "--task", TASK, "--out", str(out), "--frames", "3"]
+    size = ["--steps", str(STEPS), "--width", "160", "--height", "120"]
+    assert render.main([*argv, "--lane", "all", *size]) == 0, capsys.readouterr().err
+    import mediapy
+
+    image = mediapy.read_image(out)
+    # the tiny run's 2 lanes learn TASK: 2 rows of 3 panels, 2.6 x 2.6 inches at 100 dpi
+    assert image.shape[:2] == (520, 780) and image.std() > 5.0
+    video = ["--workdir", str(tiny_run), "--task", TASK, "--out", str(tmp_path / "x.mp4")]
+    assert render.main([*video, "--lane", "all"]) == 2
+    assert "--lane=all: only for a contact sheet" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        render.main([*video, "--lane", "first"])
+
+
 def test_write_frames_falls_back_to_png_without_encoder(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(render, "find_ffmpeg", lambda: None)
     frames = np.random.default_rng(0).integers(0, 256, (3, 8, 12, 3), dtype=np.uint8)

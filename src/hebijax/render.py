@@ -5,6 +5,8 @@
         [--lane L] [--steps N] [--width W --height H] [--seed S]       # a trained policy
     python -m hebijax.render --workdir DIR --task T --out FILE.png [--frames F] ...
                                                   # its contact sheet: F frames, tilt and reward
+    python -m hebijax.render --workdir DIR --task T --out FILE.png --lane all ...
+                                                  # one sheet row per lane that learns T
 
 Shape letters: T control steps rendered, Q = nq (qpos size), H, W image height and width.
 
@@ -242,10 +244,15 @@ def rollout(
     exp, policy, task: str, steps: int, seed: int = 0, lane: int = 0, sample: bool = False
 ) -> dict:
     """`rollout_fn` run once from key `seed`, as host arrays: qpos, reward, geom_pos, target."""
+    return run_rollout(rollout_fn(exp, task, steps, lane, sample), policy, seed)
+
+
+def run_rollout(fn, policy, seed: int) -> dict:
+    """A compiled `rollout_fn` run from key `seed`, as a dict of host arrays."""
     import jax
     import numpy as np
 
-    out = rollout_fn(exp, task, steps, lane, sample)(policy, jax.random.key(seed))
+    out = fn(policy, jax.random.key(seed))
     return dict(zip(("qpos", "reward", "geom_pos", "target"), map(np.asarray, out), strict=True))
 
 
@@ -266,8 +273,9 @@ def _add_target_marker(scene, xy) -> None:
     scene.ngeom += 1
 
 
-def render_rollout(exp, traj: dict, width: int = 320, height: int = 240):
-    """RGB frames [T, H, W, 3] uint8 of a rollout, camera tracking the torso."""
+def render_rollout(exp, traj: dict, width: int = 320, height: int = 240, steps=None):
+    """RGB frames [T, H, W, 3] uint8 of a rollout, camera tracking the torso; with `steps` (a
+    list of control-step indices) only those frames, [len(steps), H, W, 3]."""
     import mujoco
     import numpy as np
 
@@ -282,18 +290,19 @@ def render_rollout(exp, traj: dict, width: int = 320, height: int = 240):
     d.qpos[:] = spec.init_qpos
     mujoco.mj_forward(m, d)
     cam = _camera(m, d, spec.torso_body_id, True, spec.terrain)
-    frames = np.zeros((len(traj["qpos"]), height, width, 3), np.uint8)
+    steps = range(len(traj["qpos"])) if steps is None else steps
+    frames = np.zeros((len(steps), height, width, 3), np.uint8)
     with mujoco.Renderer(m, height=height, width=width) as renderer:
-        for t, q in enumerate(traj["qpos"]):
+        for i, t in enumerate(steps):
             m.geom_pos[:] = traj["geom_pos"][t]
-            d.qpos[:] = q
+            d.qpos[:] = traj["qpos"][t]
             mujoco.mj_forward(m, d)
             renderer.update_scene(d, camera=cam)
             renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
             renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
             if exp.env_config.use_target:
                 _add_target_marker(renderer.scene, traj["target"])
-            frames[t] = renderer.render()
+            frames[i] = renderer.render()
     return frames
 
 
@@ -314,23 +323,36 @@ def sheet_indices(num_steps: int, num_frames: int) -> list[int]:
     return [int(i) for i in np.linspace(0, num_steps - 1, n).round()]
 
 
-def contact_sheet(frames, traj: dict, control_dt: float, num_frames: int, title: str = ""):
-    """A matplotlib figure of `num_frames` frames in a row, each titled "t, tilt, reward"."""
+def contact_sheet(rows, steps, control_dt: float, title: str = ""):
+    """A matplotlib figure: one row per (frames [F, H, W, 3] at control steps `steps` [F], traj,
+    label) in `rows`, each frame titled "t, tilt, reward", each row labelled on its left."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    idx = sheet_indices(len(frames), num_frames)
-    tilt = torso_tilt(traj["qpos"])
-    fig, axes = plt.subplots(1, len(idx), figsize=(2.6 * len(idx), 2.6), squeeze=False)
-    for ax, t in zip(axes[0], idx, strict=True):
-        ax.imshow(frames[t])
-        ax.set_title(
-            f"t={(t + 1) * control_dt:.2f} s\ntilt {tilt[t]:.2f} rad, r {traj['reward'][t]:.2f}",
-            fontsize=8,
-        )
-        ax.axis("off")
+    idx = list(steps)
+    fig, axes = plt.subplots(
+        len(rows), len(idx), figsize=(2.6 * len(idx), 2.6 * len(rows)), squeeze=False
+    )
+    for ax_row, (frames, traj, label) in zip(axes, rows, strict=True):
+        tilt = torso_tilt(traj["qpos"])
+        for ax, frame, t in zip(ax_row, frames, idx, strict=True):
+            ax.imshow(frame)
+            when = f"t={(t + 1) * control_dt:.2f} s"
+            ax.set_title(f"{when}\ntilt {tilt[t]:.2f} rad, r {traj['reward'][t]:.2f}", fontsize=8)
+            ax.axis("off")
+        if label:
+            ax_row[0].text(
+                -0.06,
+                0.5,
+                label,
+                transform=ax_row[0].transAxes,
+                rotation=90,
+                ha="right",
+                va="center",
+                fontsize=8,
+            )
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
@@ -378,7 +400,7 @@ def render_policy(
     workdir: str | pathlib.Path,
     task: str,
     out: str | pathlib.Path,
-    lane: int | None = None,
+    lane: int | str | None = None,
     steps: int | None = None,
     width: int = 320,
     height: int = 240,
@@ -387,28 +409,52 @@ def render_policy(
     sample: bool = False,
 ) -> pathlib.Path:
     """Video of lane `lane`'s deterministic policy for `task` (see the module docstring), or its
-    contact sheet of `num_frames` frames when `out` ends in .png.
+    contact sheet of `num_frames` frames when `out` ends in .png. `lane="all"` (a sheet only):
+    one row per lane that learns `task`, every lane from the same reset key `seed`.
 
     Returns the path written (the PNG folder when no video encoder is present). Raises
     RenderError for an unknown task or lane, or a workdir without config.json or checkpoint.
     """
     if not (isinstance(num_frames, int) and num_frames >= 1):
         raise RenderError(f"--frames={num_frames!r}: must be an integer >= 1")
+    sheet = pathlib.Path(out).suffix.lower() == ".png"
+    every = lane == "all"
+    if every and not sheet:
+        raise RenderError("--lane=all: only for a contact sheet (an --out ending in .png)")
     choose_gl_backend()
     workdir = pathlib.Path(workdir)
-    lane = _check_request(workdir, _read_config(workdir), task, lane, steps, (width, height))
+    cfg = _read_config(workdir)
+    first = _check_request(workdir, cfg, task, None if every else lane, steps, (width, height))
+    lanes = lanes_of_task(cfg, task) if every else [first]
     exp, state, _ = restore_run(workdir)
     n = exp.env_config.episode_steps if steps is None else steps
-    traj = rollout(exp, lane_policy(state, lane), task, n, seed, lane, sample)
-    frames = render_rollout(exp, traj, width, height)
-    if pathlib.Path(out).suffix.lower() == ".png":
-        policy = "sampled (behaviour) policy" if sample else "mean policy"
-        title = f"{workdir.name}: {task}, lane {lane}, {policy}, seed {seed}"
-        fig = contact_sheet(frames, traj, exp.env_config.control_dt, num_frames, title)
-        pathlib.Path(out).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(out, dpi=100)
-        return pathlib.Path(out)
-    return write_frames(frames, out, fps=1.0 / exp.env_config.control_dt)
+    drawn = sheet_indices(n, num_frames) if sheet else None  # None: every frame (a video)
+    fns = {}  # one compiled rollout per intention index, shared by the lanes that have it
+    rows = []
+    for e in lanes:
+        fn = fns.setdefault(exp.lane_tasks(e).index(task), rollout_fn(exp, task, n, e, sample))
+        traj = run_rollout(fn, lane_policy(state, e), seed)
+        arm = f" ({exp.lane_arm(e)})" if exp.lane_arm(e) else ""
+        rows.append((render_rollout(exp, traj, width, height, drawn), traj, f"lane {e}{arm}"))
+    if not sheet:
+        return write_frames(rows[0][0], out, fps=1.0 / exp.env_config.control_dt)
+    policy = "sampled (behaviour) policy" if sample else "mean policy"
+    which = "every lane" if every else f"lane {first}"
+    title = f"{workdir.name}: {task}, {which}, {policy}, seed {seed}"
+    fig = contact_sheet(rows, drawn, exp.env_config.control_dt, title)
+    pathlib.Path(out).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100)
+    return pathlib.Path(out)
+
+
+def _lane_arg(text: str) -> int | str:
+    """--lane: an int, or 'all'."""
+    if text == "all":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: a lane number or 'all'") from None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -427,9 +473,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument(
         "--lane",
-        type=int,
+        type=_lane_arg,
         default=None,
-        help="video mode: which lane (default: the first that learns --task)",
+        help="video mode: which lane (default: the first that learns --task); 'all' with a "
+        ".png --out: a contact sheet with one row per lane that learns --task",
     )
     parser.add_argument("--steps", type=int, default=None, help="control steps (one episode)")
     parser.add_argument("--terrain", default="flat", help="still mode: flat | pedestals")
