@@ -110,6 +110,12 @@ def test_daisy3_has_no_lift_foot_1(tmp_path, capsys):
     assert code == 2 and "lift_foot_1" in capsys.readouterr().err
 
 
+def test_compile_cache_dir_follows_jax_variable_else_the_shared_default():
+    assert train.compile_cache_dir({}) == str(train.DEFAULT_COMPILE_CACHE)
+    assert train.compile_cache_dir({"JAX_COMPILATION_CACHE_DIR": "/tmp/c"}) == "/tmp/c"
+    assert train.compile_cache_dir({"JAX_COMPILATION_CACHE_DIR": ""}) is None  # off
+
+
 def test_missing_workdir_and_unknown_flag(capsys):
     assert train.cli([TINY]) == 2
     assert train.cli([TINY, "--workdir=/tmp/x", "--verbose=1"]) == 2
@@ -199,7 +205,9 @@ def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, caps
     workdir = tmp_path / "grown"
     assert train.cli([TINY, "--config.budget_episodes=2", f"--workdir={workdir}"]) == 0
     assert train.cli([TINY, f"--workdir={workdir}"]) == 0
-    assert "budget 2 -> 4 episodes; replay 8 -> 16 segments per lane" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "budget 2 -> 4 episodes; replay 8 -> 16 segments per lane" in err
+    assert f"compile cache {os.environ['JAX_COMPILATION_CACHE_DIR']}" in err  # conftest's
     assert_same_run(straight_run, workdir)
     # a budget may not shrink
     assert train.cli([TINY, "--config.budget_episodes=3", f"--workdir={workdir}"]) == 2

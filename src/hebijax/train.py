@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import pathlib
 import signal
 import sys
@@ -43,6 +44,24 @@ CONTROL_DT_S = 0.025
 RECORD_KEYS = ("rewards", "intention", "step_in_episode", "episode", "info")
 # Fields a resumed run may change; budget_episodes may also grow (the replay grows with it).
 RESUMABLE_CHANGES = {"log", "realtime"}
+DEFAULT_COMPILE_CACHE = pathlib.Path.home() / ".cache" / "hebijax" / "jax"
+
+
+def compile_cache_dir(environ=os.environ) -> str | None:
+    """Where `hebijax.train` keeps JAX's persistent compilation cache: JAX_COMPILATION_CACHE_DIR
+    if set (set but empty: no cache), else ~/.cache/hebijax/jax (the test suite's)."""
+    path = environ.get("JAX_COMPILATION_CACHE_DIR", str(DEFAULT_COMPILE_CACHE))
+    return path or None
+
+
+def enable_compile_cache() -> str | None:
+    """Turn on JAX's persistent compilation cache at `compile_cache_dir()`, so that a rerun or a
+    resume of the same config on the same machine loads its compiled chunk instead of compiling
+    it again (about a minute on a GPU, 2-3 minutes on a 2-core CPU). Returns the directory."""
+    path = compile_cache_dir()
+    if path:
+        jax.config.update("jax_compilation_cache_dir", path)
+    return path
 
 
 class StopRequested:
@@ -448,6 +467,13 @@ def cli(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         cfg, built, workdir = parse_and_validate(argv)
+        # Warp's kernels are FFI calls registered at run time: not trusted to a cached program.
+        cache = enable_compile_cache() if cfg.get("physics_impl", "jax") == "jax" else None
+        if cache and is_primary():
+            print(
+                f"hebijax.train: compile cache {cache} (off: JAX_COMPILATION_CACHE_DIR=)",
+                file=sys.stderr,
+            )
         return run(cfg, built, workdir)
     except ConfigError as err:
         print(f"hebijax.train: error: {err}", file=sys.stderr)
