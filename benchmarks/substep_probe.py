@@ -66,17 +66,32 @@ def compare(name: str, substeps: int, lanes: int, seconds: float, short: float, 
     q0, v0 = rollout_joints(base, shipped_cfg, keys, steps, hold_steps, 0.65)
     q1, v1 = rollout_joints(fast, variant_cfg, keys, steps, hold_steps, 0.65)
     t = round(short / shipped_cfg.control_dt) - 1  # index of the step ending at `short`
+    dt = shipped_cfg.control_dt
     kinds = [joint_kind(n) for n in base.spec.joint_names]
-    return [
-        f"| {name} | {r['kind']} | {r['rms']:.4f} | {r['peak_shipped']:.1f} | "
-        f"{r['peak_variant']:.1f} | {r['nan_lanes']} |"
-        for r in kind_stats(q0, q1, v0, v1, kinds, t)
-    ]
+    rows = []
+    for r in kind_stats(q0, q1, v0, v1, kinds, t):
+        bad = "-" if r["first_bad_step"] < 0 else f"{(r['first_bad_step'] + 1) * dt:.3g}"
+        rows.append(
+            f"| {name} | {r['kind']} | {r['rms']:.4f} | {r['peak_shipped']:.1f} | "
+            f"{r['peak_variant']:.3g} | {r['nan_lanes']} | {bad} |"
+        )
+    return rows
+
+
+BLOWN_UP_RAD_S = 1000.0  # a joint speed no HEBI module or fall comes near (X5-1: ~9 rad/s)
+
+
+def first_bad_step(q, v) -> int:
+    """The first step [of T] at which any lane's joint (q, v [K, T, A]) is NaN or faster than
+    BLOWN_UP_RAD_S; -1 if none."""
+    bad = (~np.isfinite(q) | ~(np.abs(v) <= BLOWN_UP_RAD_S)).any(axis=(0, 2))  # [T]
+    return int(bad.argmax()) if bad.any() else -1
 
 
 def kind_stats(q0, q1, v0, v1, kinds, t: int) -> list[dict]:
     """Per joint kind (in first-seen order): RMS over lanes and joints of q1 - q0 at step t, the
-    peak |v| of each run over all steps, and the number of lanes whose variant run has a NaN.
+    peak |v| of each run over all steps, the number of lanes whose variant run has a NaN and the
+    variant's `first_bad_step`.
     q*, v*: [K, T, A] (shipped 0, variant 1); kinds: [A] joint kind names."""
     out = []
     for kind in dict.fromkeys(kinds):
@@ -88,6 +103,7 @@ def kind_stats(q0, q1, v0, v1, kinds, t: int) -> list[dict]:
                 "peak_shipped": float(np.nanmax(np.abs(v0[..., cols]))),
                 "peak_variant": float(np.nanmax(np.abs(v1[..., cols]))),
                 "nan_lanes": int(np.isnan(q1[..., cols]).any(axis=(1, 2)).sum()),
+                "first_bad_step": first_bad_step(q1[..., cols], v1[..., cols]),
             }
         )
     return out
@@ -105,9 +121,9 @@ def main(argv=None) -> None:
     print(
         f"| creature | joint kind | RMS angle difference at {args.short} s (rad) | "
         f"peak |speed|, shipped (rad/s) | peak |speed|, {args.substeps} substeps | "
-        "lanes with NaN (variant) |"
+        "lanes with NaN (variant) | first NaN or > 1000 rad/s (s, variant) |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for name in args.creatures:
         for row in compare(name, args.substeps, args.lanes, args.seconds, args.short, args.hold):
             print(row, flush=True)

@@ -27,3 +27,13 @@ def test_kind_stats_by_hand():
     assert np.isclose(ankle["rms"], 0.25) and ankle["nan_lanes"] == 0
     assert ankle["peak_shipped"] == 7.0 and ankle["peak_variant"] == 12.0
     assert knee["rms"] == 0.0 and knee["nan_lanes"] == 1 and knee["peak_variant"] == 3.0
+    assert knee["first_bad_step"] == 0 and ankle["first_bad_step"] == -1  # 12 rad/s is fine
+
+
+def test_first_bad_step_is_a_nan_or_a_blown_up_speed():
+    q, v = np.zeros((2, 4, 1)), np.zeros((2, 4, 1))
+    assert probe.first_bad_step(q, v) == -1
+    v[1, 2, 0] = 2000.0  # lane 1 at step 2: faster than any module
+    assert probe.first_bad_step(q, v) == 2
+    v[0, 1, 0] = np.nan  # lane 0 at step 1: a NaN speed
+    assert probe.first_bad_step(q, v) == 1

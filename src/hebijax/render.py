@@ -432,8 +432,10 @@ def render_policy(
     fns = {}  # one compiled rollout per intention index, shared by the lanes that have it
     rows = []
     for e in lanes:
-        fn = fns.setdefault(exp.lane_tasks(e).index(task), rollout_fn(exp, task, n, e, sample))
-        traj = run_rollout(fn, lane_policy(state, e), seed)
+        k = exp.lane_tasks(e).index(task)
+        if k not in fns:
+            fns[k] = rollout_fn(exp, task, n, e, sample)
+        traj = run_rollout(fns[k], lane_policy(state, e), seed)
         arm = f" ({exp.lane_arm(e)})" if exp.lane_arm(e) else ""
         rows.append((render_rollout(exp, traj, width, height, drawn), traj, f"lane {e}{arm}"))
     if not sheet:
