@@ -332,6 +332,13 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
     barrier("checked-workdir")  # ... before process 0 (re)writes config.json
     if primary:
         prepare_workdir(workdir, cfg)
+    # Warp's kernels are FFI calls registered at run time: not trusted to a cached program.
+    cache = enable_compile_cache() if cfg.get("physics_impl", "jax") == "jax" else None
+    if cache and primary:
+        print(
+            f"hebijax.train: compile cache {cache} (off: JAX_COMPILATION_CACHE_DIR=)",
+            file=sys.stderr,
+        )
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     if ckpt.latest_step() is not None:
         state, host = restore_run_state(ckpt, exp, cfg, previous_budget, workdir, primary)
@@ -467,13 +474,6 @@ def cli(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         cfg, built, workdir = parse_and_validate(argv)
-        # Warp's kernels are FFI calls registered at run time: not trusted to a cached program.
-        cache = enable_compile_cache() if cfg.get("physics_impl", "jax") == "jax" else None
-        if cache and is_primary():
-            print(
-                f"hebijax.train: compile cache {cache} (off: JAX_COMPILATION_CACHE_DIR=)",
-                file=sys.stderr,
-            )
         return run(cfg, built, workdir)
     except ConfigError as err:
         print(f"hebijax.train: error: {err}", file=sys.stderr)
