@@ -11,6 +11,7 @@ largest |joint speed| of each physics (ringing or blow-up shows here) and any Na
 
 Usage:
     python benchmarks/substep_probe.py florence daisy4 --substeps 5
+    python benchmarks/substep_probe.py florence --substeps 10 --opt ls_iterations=4
 """
 
 from __future__ import annotations
@@ -48,18 +49,23 @@ def rollout_joints(c, cfg, keys, steps: int, hold_steps: int, std: float):
     return np.asarray(q), np.asarray(v)
 
 
-def compare(name: str, substeps: int, lanes: int, seconds: float, short: float, hold: float):
-    """Markdown rows, one per joint kind, shipped physics against `substeps` physics steps."""
+def compare(
+    name: str, substeps: int, lanes: int, seconds: float, short: float, hold: float, opt: str = ""
+):
+    """Markdown rows, one per joint kind, shipped physics against `substeps` physics steps and
+    the MjModel.opt fields `opt` ("ls_iterations=4", as config.physics_opt)."""
     import jax
 
-    from hebijax import creatures
+    from hebijax import configs, creatures
     from hebijax import env as henv
     from hebijax.creatures import joint_kind
 
     shipped_cfg = henv.EnvConfig()
     variant_cfg = henv.EnvConfig(n_substeps=substeps)
     base = creatures.load(name)
-    fast = creatures.with_physics(base, timestep=variant_cfg.control_dt / substeps)
+    fast = creatures.with_physics(
+        base, timestep=variant_cfg.control_dt / substeps, opt=configs.parse_physics_opt(opt)
+    )
     steps = round(seconds / shipped_cfg.control_dt)
     hold_steps = round(hold / shipped_cfg.control_dt)
     keys = jax.random.split(jax.random.key(0), lanes)
@@ -117,15 +123,22 @@ def main(argv=None) -> None:
     p.add_argument("--seconds", type=float, default=5.0, help="length of each run (peak speeds)")
     p.add_argument("--short", type=float, default=0.25, help="when the angles are compared (s)")
     p.add_argument("--hold", type=float, default=0.25, help="seconds each random set-point holds")
+    p.add_argument(
+        "--opt", default="", help="the variant's MjModel.opt fields, e.g. ls_iterations=4"
+    )
     args = p.parse_args(argv)
     print(
         f"| creature | joint kind | RMS angle difference at {args.short} s (rad) | "
-        f"peak |speed|, shipped (rad/s) | peak |speed|, {args.substeps} substeps | "
+        f"peak |speed|, shipped (rad/s) | peak |speed|, {args.substeps} substeps "
+        f"{args.opt} | "
         "lanes with NaN (variant) | first NaN or > 1000 rad/s (s, variant) |"
     )
     print("|---|---|---|---|---|---|---|")
     for name in args.creatures:
-        for row in compare(name, args.substeps, args.lanes, args.seconds, args.short, args.hold):
+        rows = compare(
+            name, args.substeps, args.lanes, args.seconds, args.short, args.hold, args.opt
+        )
+        for row in rows:
             print(row, flush=True)
 
 
