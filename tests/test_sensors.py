@@ -91,12 +91,31 @@ def tilted(daisy4):
         data = mjx.com_vel(model, mjx.com_pos(model, mjx.kinematics(model, data)))
         imu = sensors.read_imu(lay, model, data, jnp.zeros((spec.act_dim, 3)), 0.025)
         still = sensors.read_imu(lay, model, data, imu.velocity, 0.025)
-        est = sensors.estimate(lay, model, data, imu, qpos[adr], qpos[lay.wheel_qpos_adr])
-        return est, imu, still, sensors.true_feet_in_yaw_frame(lay, data)
+        readings = (qpos[adr], qpos[lay.wheel_qpos_adr])
+        est = sensors.estimate(lay, model, data, imu, *readings)
+        exact = sensors.estimate(lay, model, data, imu, *readings, exact_encoders=True)
+        return est, exact, imu, still, sensors.true_feet_in_yaw_frame(lay, data)
 
     q, v = jnp.asarray(qpos, jnp.float32), jnp.asarray(qvel, jnp.float32)
-    est, imu, still, true_feet = run(q, v)
-    return {"cpu": cpu, "est": est, "imu": imu, "still": still, "true_feet": true_feet, "lay": lay}
+    est, exact, imu, still, true_feet = run(q, v)
+    return {
+        "cpu": cpu,
+        "est": est,
+        "exact": exact,
+        "imu": imu,
+        "still": still,
+        "true_feet": true_feet,
+        "lay": lay,
+    }
+
+
+def test_exact_encoder_feet_equal_forward_kinematics(tilted):
+    """Noise-free encoders: the feet from the state's own kinematics are the FK feet (tilted,
+    yawed, moved root), so the env may skip the second kinematics pass."""
+    est, exact = tilted["est"], tilted["exact"]
+    assert np.abs(np.asarray(est.feet)).max() > 0.05  # feet are tens of cm from the torso
+    np.testing.assert_allclose(exact.feet, est.feet, atol=1e-5)
+    assert float(exact.roll) == float(est.roll) and float(exact.pitch) == float(est.pitch)
 
 
 def test_roll_pitch_estimate_matches_true_angles(tilted):
@@ -188,3 +207,7 @@ def test_skate_rim_points_follow_wheel_angles():
     turned = fk(data, joints, wheels + 0.5)
     moved = np.linalg.norm(np.asarray(turned - base), axis=-1)  # [n, j]
     assert moved.min() > 1e-3  # every rim point moves with its wheel
+    # the exact-encoder path reads the same rim points from the state's own kinematics
+    turned_q = q.at[lay.wheel_qpos_adr].add(0.5)
+    kin = jax.jit(mjx.kinematics)(cr.mjx_model, data.replace(qpos=turned_q))
+    np.testing.assert_allclose(sensors.feet_in_torso_of(lay, kin), turned, atol=1e-5)

@@ -286,7 +286,10 @@ def _sense(creature, config: EnvConfig, model, state: EnvState, key):
         if std > 0.0:
             x = readings[name]
             readings[name] = x + std * jax.random.normal(keys[name], x.shape)
-    est = sensors.estimate(lay, model, data, imu, readings["joint_pos"], readings["wheel_pos"])
+    exact = noise.joint_pos == 0.0 and noise.wheel_pos == 0.0  # static: one FK pass fewer
+    est = sensors.estimate(
+        lay, model, data, imu, readings["joint_pos"], readings["wheel_pos"], exact
+    )
     readings["filter"] = a.setpoints
     readings["imu_velocity"] = imu.velocity
     return est, readings, imu

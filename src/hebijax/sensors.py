@@ -224,10 +224,17 @@ def feet_in_torso(
     qpos = qpos.at[lay.joint_qpos_adr].set(joint_pos)
     if lay.wheel_qpos_adr.size:
         qpos = qpos.at[lay.wheel_qpos_adr].set(wheel_pos)
-    kin = mjx.kinematics(model, data.replace(qpos=qpos))
-    origin = kin.site_xpos[lay.torso_site_id]  # [3]
-    r_torso = kin.site_xmat[lay.torso_site_id]  # [3, 3]
-    pts = kin.site_xpos[lay.foot_site_ids] - origin  # [n, j, 3]
+    return feet_in_torso_of(lay, mjx.kinematics(model, data.replace(qpos=qpos)))
+
+
+def feet_in_torso_of(lay: SensorLayout, data: mjx.Data) -> jax.Array:
+    """Feet points [n, j, 3] in the torso frame from `data`'s current kinematics.
+
+    With noise-free encoders this equals `feet_in_torso` (the torso-relative geometry does not
+    depend on the root pose), without a second forward-kinematics pass."""
+    origin = data.site_xpos[lay.torso_site_id]  # [3]
+    r_torso = data.site_xmat[lay.torso_site_id]  # [3, 3] world ← torso
+    pts = data.site_xpos[lay.foot_site_ids] - origin  # [n, j, 3]
     return jnp.einsum("ba,njb->nja", r_torso, pts)
 
 
@@ -248,11 +255,23 @@ def true_roll_pitch(lay: SensorLayout, data: mjx.Data) -> tuple[jax.Array, jax.A
 
 
 def estimate(
-    lay: SensorLayout, model: mjx.Model, data: mjx.Data, imu: Imu, joint_pos, wheel_pos
+    lay: SensorLayout,
+    model: mjx.Model,
+    data: mjx.Data,
+    imu: Imu,
+    joint_pos,
+    wheel_pos,
+    exact_encoders: bool = False,
 ) -> Estimate:
-    """Torso attitude, gyro and feet points in F_H from module readings."""
+    """Torso attitude, gyro and feet points in F_H from module readings.
+
+    `exact_encoders` (static): the readings are `data`'s own joint angles (no encoder noise), so
+    the feet come from `data`'s kinematics instead of a forward-kinematics pass of their own."""
     roll, pitch, gyro = torso_attitude(lay, imu)
-    feet_t = feet_in_torso(lay, model, data, joint_pos, wheel_pos)  # [n, j, 3]
+    if exact_encoders:
+        feet_t = feet_in_torso_of(lay, data)  # [n, j, 3]
+    else:
+        feet_t = feet_in_torso(lay, model, data, joint_pos, wheel_pos)  # [n, j, 3]
     feet = jnp.einsum("ab,njb->nja", yaw_free_rotation(roll, pitch), feet_t)
     return Estimate(roll=roll, pitch=pitch, gyro=gyro, feet=feet)
 
