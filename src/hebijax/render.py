@@ -273,9 +273,9 @@ def _add_target_marker(scene, xy) -> None:
     scene.ngeom += 1
 
 
-def render_rollout(exp, traj: dict, width: int = 320, height: int = 240, steps=None):
-    """RGB frames [T, H, W, 3] uint8 of a rollout, camera tracking the torso; with `steps` (a
-    list of control-step indices) only those frames, [len(steps), H, W, 3]."""
+def render_rollout(exp, traj: dict, width: int = 320, height: int = 240, indices=None):
+    """RGB frames [T, H, W, 3] uint8 of a rollout, camera tracking the torso; with `indices` (a
+    list of control-step indices) only those frames, [len(indices), H, W, 3]."""
     import mujoco
     import numpy as np
 
@@ -290,10 +290,10 @@ def render_rollout(exp, traj: dict, width: int = 320, height: int = 240, steps=N
     d.qpos[:] = spec.init_qpos
     mujoco.mj_forward(m, d)
     cam = _camera(m, d, spec.torso_body_id, True, spec.terrain)
-    steps = range(len(traj["qpos"])) if steps is None else steps
-    frames = np.zeros((len(steps), height, width, 3), np.uint8)
+    indices = range(len(traj["qpos"])) if indices is None else indices
+    frames = np.zeros((len(indices), height, width, 3), np.uint8)
     with mujoco.Renderer(m, height=height, width=width) as renderer:
-        for i, t in enumerate(steps):
+        for i, t in enumerate(indices):
             m.geom_pos[:] = traj["geom_pos"][t]
             d.qpos[:] = traj["qpos"][t]
             mujoco.mj_forward(m, d)

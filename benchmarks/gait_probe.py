@@ -1,0 +1,177 @@
+"""Probe: how fast can a creature walk under an open-loop periodic gait, and does the walk reward
+see it?
+
+Each joint follows a(t) = clip(c + A·sin(2π f t + φ), -1, 1) in the policy's action units
+(mapped to [δmin, δmax] as the experiment maps them), from reset, for `--seconds`. A
+cross-entropy search (`--population` gaits per round, vmapped, `--rounds` rounds) over the
+offsets c, amplitudes A and phases φ of every joint and one frequency f maximises the true
+forward speed (privileged vx in F_H, the quantity WalkForward's criterion scores) over the
+last half of the run, less 1 m/s per radian by which the largest |roll|, |pitch| exceeds 0.4
+rad (the success bound). It prints, for the best gait met:
+- the true mean vx, and the reward's own estimate of it (the stand foot's FK velocity,
+  `rewards.torso_velocity_xy`): their means and their per-step correlation;
+- the mean WalkForward reward per step (`rewards.walk_reward`), times 400 for a sequence;
+- the share of saturated joint-steps, the hottest winding and the largest tilt.
+A gait found is a lower bound on what the creature can walk with this actuator model and
+action range; the paper's Daisy4 walked at 0.62 m/s, and the criterion needs 0.1 m/s.
+
+Usage:
+    python benchmarks/gait_probe.py daisy4 --rounds 10 --population 64
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+TILT_BOUND = 0.4  # rad, the success criterion's |roll|, |pitch| bound (hebijax.tasks)
+FREQ_RANGE = (0.25, 3.0)  # Hz, the searched gait frequencies
+
+
+def gait_actions(params: np.ndarray, times: np.ndarray, n_joints: int):
+    """params [3A + 1] = (c [A], A [A], φ [A], f) -> actions [T, A] in [-1, 1] at times [T] (s).
+
+    f is clipped to FREQ_RANGE; numpy or jax arrays (traceable)."""
+    if isinstance(params, np.ndarray):
+        xp = np
+    else:
+        import jax.numpy as xp
+    c, amp = params[:n_joints], params[n_joints : 2 * n_joints]
+    phase, f = params[2 * n_joints : 3 * n_joints], xp.clip(params[3 * n_joints], *FREQ_RANGE)
+    wave = xp.sin(2.0 * np.pi * f * times[:, None] + phase[None, :])  # [T, A]
+    return xp.clip(c[None, :] + amp[None, :] * wave, -1.0, 1.0)
+
+
+def gait_score(vx: np.ndarray, tilt: np.ndarray) -> np.ndarray:
+    """vx [P, T] m/s, tilt [P, T] rad -> [P]: mean vx over the last half, less 1 m/s per rad of
+    the whole run's largest tilt beyond TILT_BOUND."""
+    half = vx.shape[1] // 2
+    return vx[:, half:].mean(axis=1) - np.maximum(0.0, tilt.max(axis=1) - TILT_BOUND)
+
+
+def summarise_gait(vx: np.ndarray, est_vx: np.ndarray, reward: np.ndarray, tilt, sat, temp) -> dict:
+    """One gait's [T] series -> the printed summary (means over the last half of the run)."""
+    half = vx.shape[0] // 2
+    v, e = vx[half:], est_vx[half:]
+    corr = float(np.corrcoef(v, e)[0, 1]) if v.std() > 0 and e.std() > 0 else float("nan")
+    return {
+        "vx": float(v.mean()),
+        "est_vx": float(e.mean()),
+        "corr": corr,
+        "reward": float(reward[half:].mean()),
+        "saturation": float(sat.mean()),
+        "max_winding": float(temp.max()),
+        "max_tilt": float(tilt.max()),
+    }
+
+
+def make_walker(name: str, seconds: float):
+    """(joint names, jitted fn: params [P, 3A + 1] -> vx, est_vx, walk reward, tilt,
+    saturation, hottest winding, each [P, T])."""
+    import jax
+    import jax.numpy as jnp
+
+    from hebijax import creatures, rewards
+    from hebijax import env as henv
+    from hebijax.experiment import action_to_offset
+
+    c = creatures.load(name)
+    s, cfg = c.spec, henv.EnvConfig()
+    low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)
+    steps = round(seconds / cfg.control_dt)
+    times = jnp.arange(steps) * cfg.control_dt  # [T]
+    state0, _, _ = henv.reset(c, cfg, jax.random.key(0))
+    forward = (1.0, 0.0)
+
+    def one(params):
+        actions = gait_actions(params, times, s.act_dim)  # [T, A]
+
+        def body(state, a):
+            state, _, proprio, info = henv.step(c, cfg, state, action_to_offset(a, low, high))
+            p = info["privileged"]
+            est = rewards.torso_velocity_xy(proprio)[0]
+            r = rewards.walk_reward(proprio, forward)
+            tilt = jnp.maximum(jnp.abs(p["roll"]), jnp.abs(p["pitch"]))
+            return state, (p["vx"], est, r, tilt, info["saturation"], info["max_winding_temp"])
+
+        return jax.lax.scan(body, state0, actions)[1]
+
+    return s.joint_names, jax.jit(jax.vmap(one))
+
+
+def cem_step(samples, scores, n_elite: int, min_std: float = 0.05):
+    """samples [P, D], scores [P] -> (mean [D], std [D]) of the n_elite best, std >= min_std."""
+    elite = samples[np.argsort(scores)[::-1][:n_elite]]
+    return elite.mean(axis=0), np.maximum(elite.std(axis=0), min_std)
+
+
+def initial_distribution(n_joints: int, std: float) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std of the first round: offsets 0, amplitudes `std`, phases spread over ±π,
+    frequency 1 Hz ± 0.5."""
+    mean = np.concatenate([np.zeros(n_joints), np.full(n_joints, std), np.zeros(n_joints), [1.0]])
+    spread = np.concatenate(
+        [np.full(n_joints, std), np.full(n_joints, std), np.full(n_joints, np.pi), [0.5]]
+    )
+    return mean, spread
+
+
+def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4) -> dict:
+    names, run = make_walker(name, seconds)
+    n = len(names)
+    rng = np.random.default_rng(seed)
+    mean, spread = initial_distribution(n, std)
+    best = {"score": -np.inf}
+    for r in range(rounds):
+        samples = mean + spread * rng.standard_normal((population, mean.size))
+        if r:
+            samples[0] = mean  # the current mean is re-evaluated each round
+        out = [np.asarray(x) for x in run(samples.astype(np.float32))]  # 6 x [P, T]
+        scores = gait_score(out[0], out[3])
+        i = int(np.argmax(scores))
+        if scores[i] > best["score"]:
+            best = {"score": float(scores[i]), "params": samples[i]}
+            best.update(summarise_gait(*(x[i] for x in out)))
+        mean, spread = cem_step(samples, scores, n_elite)
+        f = float(np.clip(best["params"][-1], *FREQ_RANGE))
+        print(
+            f"round {r + 1}/{rounds}: best: vx {best['vx']:.3f} m/s (reward's estimate "
+            f"{best['est_vx']:.3f}), {f:.2f} Hz, tilt {best['max_tilt']:.2f} rad, "
+            f"round median score {np.median(scores):.3f}",
+            flush=True,
+        )
+    return best
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("creature")
+    p.add_argument("--seconds", type=float, default=6.0)
+    p.add_argument("--population", type=int, default=64)
+    p.add_argument("--rounds", type=int, default=8)
+    p.add_argument("--elite", type=int, default=8)
+    p.add_argument("--std", type=float, default=0.4, help="initial offset/amplitude std")
+    p.add_argument("--seed", type=int, default=0)
+    args = p.parse_args(argv)
+    best = search(
+        args.creature, args.seconds, args.population, args.rounds, args.elite, args.seed, args.std
+    )
+    f = float(np.clip(best["params"][-1], *FREQ_RANGE))
+    print(
+        "| creature | gait Hz | true vx m/s | reward's vx estimate m/s | per-step corr "
+        "| walk reward per step (x400) | saturated share | hottest winding °C | max tilt rad |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    print(
+        f"| {args.creature} | {f:.2f} | {best['vx']:.3f} | {best['est_vx']:.3f} | "
+        f"{best['corr']:.2f} | {best['reward']:.3f} ({400 * best['reward']:.0f}) | "
+        f"{best['saturation']:.2f} | {best['max_winding']:.0f} | {best['max_tilt']:.2f} |"
+    )
+    print(
+        "best params (c, A, φ per joint, then f):",
+        np.array2string(best["params"], precision=3, max_line_width=10**4),
+    )
+
+
+if __name__ == "__main__":
+    main()

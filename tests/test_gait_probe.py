@@ -1,0 +1,64 @@
+"""benchmarks/gait_probe.py: the gait, its score and its summary, by hand."""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+
+_PATH = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "gait_probe.py"
+_SPEC = importlib.util.spec_from_file_location("gait_probe", _PATH)
+probe = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(probe)
+
+
+def test_gait_actions_by_hand():
+    # A = 2 joints: joint 0 = 0.1 + 0.5 sin(2π·1·t), joint 1 = -0.2 + 2 sin(2π t + π/2), clipped.
+    params = np.array([0.1, -0.2, 0.5, 2.0, 0.0, np.pi / 2, 1.0])
+    a = probe.gait_actions(params, np.array([0.0, 0.25, 0.5]), 2)
+    np.testing.assert_allclose(a[:, 0], [0.1, 0.6, 0.1], atol=1e-12)
+    # joint 1: -0.2 + 2 cos(2π t) = 1.8 -> 1 (clipped), -0.2, -2.2 -> -1 (clipped)
+    np.testing.assert_allclose(a[:, 1], [1.0, -0.2, -1.0], atol=1e-12)
+
+
+def test_gait_frequency_is_clipped_to_the_searched_range():
+    low, high = probe.FREQ_RANGE
+    slow = probe.gait_actions(np.array([0.0, 1.0, 0.0, -3.0]), np.array([1.0 / (4 * low)]), 1)
+    assert np.isclose(slow[0, 0], 1.0)  # f -> low: a quarter period at t = 1/(4 low)
+    fast = probe.gait_actions(np.array([0.0, 1.0, 0.0, 50.0]), np.array([1.0 / (4 * high)]), 1)
+    assert np.isclose(fast[0, 0], 1.0)
+
+
+def test_gait_actions_trace_under_jax():
+    import jax.numpy as jnp
+
+    params = jnp.array([0.1, 0.5, 0.0, 1.0])
+    a = probe.gait_actions(params, jnp.array([0.0, 0.25]), 1)
+    np.testing.assert_allclose(np.asarray(a)[:, 0], [0.1, 0.6], atol=1e-6)
+
+
+def test_gait_score_by_hand():
+    # P = 2 gaits, T = 4 steps: the score reads the last half's vx, less the tilt excess.
+    vx = np.array([[9.0, 9.0, 0.2, 0.4], [0.0, 0.0, 0.5, 0.5]])
+    tilt = np.array([[0.1, 0.2, 0.3, 0.4], [0.1, 0.9, 0.1, 0.1]])  # gait 1 tilts 0.5 past 0.4
+    np.testing.assert_allclose(probe.gait_score(vx, tilt), [0.3, 0.0])
+
+
+def test_summarise_gait_by_hand():
+    vx = np.array([5.0, 5.0, 0.1, 0.3])  # last half: 0.1, 0.3
+    est = np.array([0.0, 0.0, 0.2, 0.6])  # last half 0.2, 0.6: perfectly correlated with vx
+    reward = np.array([0.0, 0.0, 0.5, 1.5])
+    tilt, sat, temp = np.array([0.1, 0.7, 0.2, 0.1]), np.array([0.0, 0.5, 0.5, 0.0]), np.arange(4)
+    s = probe.summarise_gait(vx, est, reward, tilt, sat, temp)
+    assert np.isclose(s["vx"], 0.2) and np.isclose(s["est_vx"], 0.4)
+    assert np.isclose(s["corr"], 1.0) and np.isclose(s["reward"], 1.0)
+    assert s["saturation"] == 0.25 and s["max_winding"] == 3.0 and s["max_tilt"] == 0.7
+    flat = probe.summarise_gait(vx, np.zeros(4), reward, tilt, sat, temp)
+    assert np.isnan(flat["corr"])  # a constant estimate has no correlation
+
+
+def test_cem_step_keeps_the_elite():
+    samples = np.array([[0.0], [1.0], [2.0], [3.0]])
+    mean, std = probe.cem_step(samples, np.array([0.0, 3.0, 1.0, 2.0]), n_elite=2)
+    assert mean[0] == 2.0 and std[0] == 1.0  # the elite are samples 1 and 3: values 1, 3
+    _, floor = probe.cem_step(samples, np.array([5.0, 0.0, 0.0, 0.0]), n_elite=1)
+    assert floor[0] == 0.05
