@@ -17,6 +17,7 @@ action range; the paper's Daisy4 walked at 0.62 m/s, and the criterion needs 0.1
 
 Usage:
     python benchmarks/gait_probe.py daisy4 --rounds 10 --population 64
+    python benchmarks/gait_probe.py daisy4 --params=-0.23,0.05,...  # "=": it may start with -
 """
 
 from __future__ import annotations
@@ -50,12 +51,14 @@ def gait_score(vx: np.ndarray, tilt: np.ndarray) -> np.ndarray:
     return vx[:, half:].mean(axis=1) - np.maximum(0.0, tilt.max(axis=1) - TILT_BOUND)
 
 
-def summarise_gait(vx: np.ndarray, est_vx: np.ndarray, reward: np.ndarray, tilt, sat, temp) -> dict:
-    """One gait's [T] series -> the printed summary (means over the last half of the run)."""
+def summarise_gait(vx, est_vx, reward, tilt, sat, temp, terms=None) -> dict:
+    """One gait's [T] series (terms [T, 3]) -> the printed summary (means over the last half)."""
     half = vx.shape[0] // 2
     v, e = vx[half:], est_vx[half:]
     corr = float(np.corrcoef(v, e)[0, 1]) if v.std() > 0 and e.std() > 0 else float("nan")
+    terms = np.zeros((vx.shape[0], 3)) if terms is None else terms
     return {
+        "terms": terms[half:].mean(axis=0),  # [3] r_torso, 0.5 r_feet, 0.1 r_up
         "vx": float(v.mean()),
         "est_vx": float(e.mean()),
         "corr": corr,
@@ -68,7 +71,7 @@ def summarise_gait(vx: np.ndarray, est_vx: np.ndarray, reward: np.ndarray, tilt,
 
 def make_walker(name: str, seconds: float):
     """(joint names, jitted fn: params [P, 3A + 1] -> vx, est_vx, walk reward, tilt,
-    saturation, hottest winding, each [P, T])."""
+    saturation, hottest winding, each [P, T], and the reward's terms [P, T, 3])."""
     import jax
     import jax.numpy as jnp
 
@@ -93,7 +96,15 @@ def make_walker(name: str, seconds: float):
             est = rewards.torso_velocity_xy(proprio)[0]
             r = rewards.walk_reward(proprio, forward)
             tilt = jnp.maximum(jnp.abs(p["roll"]), jnp.abs(p["pitch"]))
-            return state, (p["vx"], est, r, tilt, info["saturation"], info["max_winding_temp"])
+            terms = jnp.stack(  # [3]: r_torso, 0.5 r_feet, 0.1 r_up (walk_reward's sum)
+                [
+                    rewards.torso_velocity(proprio, forward),
+                    0.5 * rewards.feet_swing(proprio, forward),
+                    0.1 * rewards.upright(proprio),
+                ]
+            )
+            out = (p["vx"], est, r, tilt, info["saturation"], info["max_winding_temp"], terms)
+            return state, out
 
         return jax.lax.scan(body, state0, actions)[1]
 
@@ -126,7 +137,7 @@ def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4) -
         samples = mean + spread * rng.standard_normal((population, mean.size))
         if r:
             samples[0] = mean  # the current mean is re-evaluated each round
-        out = [np.asarray(x) for x in run(samples.astype(np.float32))]  # 6 x [P, T]
+        out = [np.asarray(x) for x in run(samples.astype(np.float32))]  # 6 x [P, T], [P, T, 3]
         scores = gait_score(out[0], out[3])
         i = int(np.argmax(scores))
         if scores[i] > best["score"]:
@@ -143,6 +154,34 @@ def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4) -
     return best
 
 
+def evaluate(name, seconds, params: np.ndarray) -> list[dict]:
+    """The summaries of gaits params [G, 3A + 1], one compiled call."""
+    _, run = make_walker(name, seconds)
+    out = [np.asarray(x) for x in run(np.asarray(params, np.float32))]
+    return [{"params": g, **summarise_gait(*(x[i] for x in out))} for i, g in enumerate(params)]
+
+
+def parse_params(text: str, n_joints: int) -> np.ndarray:
+    """ "0.1,0.2,..." -> [3A + 1]; ValueError names the expected count."""
+    values = np.array([float(v) for v in text.replace(" ", "").split(",") if v])
+    if values.size != 3 * n_joints + 1:
+        raise ValueError(
+            f"--params has {values.size} numbers; this creature needs 3 x {n_joints} + 1 = "
+            f"{3 * n_joints + 1} (offsets, amplitudes, phases per joint, then the frequency)"
+        )
+    return values
+
+
+def table_row(label: str, r: dict) -> str:
+    f = float(np.clip(r["params"][-1], *FREQ_RANGE))
+    t = ", ".join(f"{x:.3f}" for x in r["terms"])
+    return (
+        f"| {label} | {f:.2f} | {r['vx']:.3f} | {r['est_vx']:.3f} | {r['corr']:.2f} | "
+        f"{r['reward']:.3f} ({400 * r['reward']:.0f}) | {t} | {r['saturation']:.2f} | "
+        f"{r['max_winding']:.0f} | {r['max_tilt']:.2f} |"
+    )
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creature")
@@ -152,25 +191,39 @@ def main(argv=None) -> None:
     p.add_argument("--elite", type=int, default=8)
     p.add_argument("--std", type=float, default=0.4, help="initial offset/amplitude std")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--params", default="", help="evaluate this gait (3A + 1 numbers) instead of searching"
+    )
     args = p.parse_args(argv)
-    best = search(
-        args.creature, args.seconds, args.population, args.rounds, args.elite, args.seed, args.std
-    )
-    f = float(np.clip(best["params"][-1], *FREQ_RANGE))
+    from hebijax import creatures
+
+    n = creatures.load(args.creature).spec.act_dim
+    zero = np.zeros(3 * n + 1)
+    if args.params:
+        best, zero_r = evaluate(
+            args.creature, args.seconds, np.stack([parse_params(args.params, n), zero])
+        )
+    else:
+        best = search(
+            args.creature,
+            args.seconds,
+            args.population,
+            args.rounds,
+            args.elite,
+            args.seed,
+            args.std,
+        )
+        (zero_r,) = evaluate(args.creature, args.seconds, zero[None])
     print(
-        "| creature | gait Hz | true vx m/s | reward's vx estimate m/s | per-step corr "
-        "| walk reward per step (x400) | saturated share | hottest winding °C | max tilt rad |"
+        "| creature, gait | gait Hz | true vx m/s | reward's vx estimate m/s | per-step corr "
+        "| walk reward per step (x400) | terms: r_torso, 0.5 r_feet, 0.1 r_up "
+        "| saturated share | hottest winding °C | max tilt rad |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
-    print(
-        f"| {args.creature} | {f:.2f} | {best['vx']:.3f} | {best['est_vx']:.3f} | "
-        f"{best['corr']:.2f} | {best['reward']:.3f} ({400 * best['reward']:.0f}) | "
-        f"{best['saturation']:.2f} | {best['max_winding']:.0f} | {best['max_tilt']:.2f} |"
-    )
-    print(
-        "best params (c, A, φ per joint, then f):",
-        np.array2string(best["params"], precision=3, max_line_width=10**4),
-    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    print(table_row(f"{args.creature}, {'given' if args.params else 'best found'}", best))
+    print(table_row(f"{args.creature}, zero action", zero_r))
+    text = np.array2string(best["params"], precision=3, separator=",", max_line_width=10**4)
+    print("gait params (c, A, φ per joint, then f):", text.strip("[]").replace(" ", ""))
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ import importlib.util
 import pathlib
 
 import numpy as np
+import pytest
 
 _PATH = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "gait_probe.py"
 _SPEC = importlib.util.spec_from_file_location("gait_probe", _PATH)
@@ -62,3 +63,9 @@ def test_cem_step_keeps_the_elite():
     assert mean[0] == 2.0 and std[0] == 1.0  # the elite are samples 1 and 3: values 1, 3
     _, floor = probe.cem_step(samples, np.array([5.0, 0.0, 0.0, 0.0]), n_elite=1)
     assert floor[0] == 0.05
+
+
+def test_parse_params_counts_and_names_the_layout():
+    np.testing.assert_allclose(probe.parse_params("0.1, -0.2,0.5, 1", 1), [0.1, -0.2, 0.5, 1.0])
+    with pytest.raises(ValueError, match=r"3 x 2 \+ 1 = 7"):
+        probe.parse_params("0.1,0.2", 2)
