@@ -17,6 +17,7 @@ action range; the paper's Daisy4 walked at 0.62 m/s, and the criterion needs 0.1
 
 Usage:
     python benchmarks/gait_probe.py daisy4 --rounds 10 --population 64
+    python benchmarks/gait_probe.py daisy4 --range base=0.8   # a what-if action range
     python benchmarks/gait_probe.py daisy4 --params=-0.23,0.05,...  # "=": it may start with -
 """
 
@@ -69,7 +70,7 @@ def summarise_gait(vx, est_vx, reward, tilt, sat, temp, terms=None) -> dict:
     }
 
 
-def make_walker(name: str, seconds: float):
+def make_walker(name: str, seconds: float, ranges: dict | None = None):
     """(joint names, jitted fn: params [P, 3A + 1] -> vx, est_vx, walk reward, tilt,
     saturation, hottest winding, each [P, T], and the reward's terms [P, T, 3])."""
     import jax
@@ -79,7 +80,7 @@ def make_walker(name: str, seconds: float):
     from hebijax import env as henv
     from hebijax.experiment import action_to_offset
 
-    c = creatures.load(name)
+    c = creatures.with_action_range(creatures.load(name), ranges or {})
     s, cfg = c.spec, henv.EnvConfig()
     low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)
     steps = round(seconds / cfg.control_dt)
@@ -127,8 +128,8 @@ def initial_distribution(n_joints: int, std: float) -> tuple[np.ndarray, np.ndar
     return mean, spread
 
 
-def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4) -> dict:
-    names, run = make_walker(name, seconds)
+def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4, ranges=None) -> dict:
+    names, run = make_walker(name, seconds, ranges)
     n = len(names)
     rng = np.random.default_rng(seed)
     mean, spread = initial_distribution(n, std)
@@ -154,9 +155,9 @@ def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4) -
     return best
 
 
-def evaluate(name, seconds, params: np.ndarray) -> list[dict]:
+def evaluate(name, seconds, params: np.ndarray, ranges=None) -> list[dict]:
     """The summaries of gaits params [G, 3A + 1], one compiled call."""
-    _, run = make_walker(name, seconds)
+    _, run = make_walker(name, seconds, ranges)
     out = [np.asarray(x) for x in run(np.asarray(params, np.float32))]
     return [{"params": g, **summarise_gait(*(x[i] for x in out))} for i, g in enumerate(params)]
 
@@ -194,14 +195,25 @@ def main(argv=None) -> None:
     p.add_argument(
         "--params", default="", help="evaluate this gait (3A + 1 numbers) instead of searching"
     )
+    p.add_argument(
+        "--range",
+        action="append",
+        default=[],
+        help="KIND=RAD or KIND=STRAIGHTEN:FOLD what-if action range (repeatable)",
+    )
     args = p.parse_args(argv)
+    from pose_probe import parse_ranges, range_label  # a sibling script
+
     from hebijax import creatures
+
+    ranges = parse_ranges(args.range, "--range")
+    label = args.creature + range_label(ranges)
 
     n = creatures.load(args.creature).spec.act_dim
     zero = np.zeros(3 * n + 1)
     if args.params:
         best, zero_r = evaluate(
-            args.creature, args.seconds, np.stack([parse_params(args.params, n), zero])
+            args.creature, args.seconds, np.stack([parse_params(args.params, n), zero]), ranges
         )
     else:
         best = search(
@@ -212,16 +224,17 @@ def main(argv=None) -> None:
             args.elite,
             args.seed,
             args.std,
+            ranges,
         )
-        (zero_r,) = evaluate(args.creature, args.seconds, zero[None])
+        (zero_r,) = evaluate(args.creature, args.seconds, zero[None], ranges)
     print(
         "| creature, gait | gait Hz | true vx m/s | reward's vx estimate m/s | per-step corr "
         "| walk reward per step (x400) | terms: r_torso, 0.5 r_feet, 0.1 r_up "
         "| saturated share | hottest winding °C | max tilt rad |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
-    print(table_row(f"{args.creature}, {'given' if args.params else 'best found'}", best))
-    print(table_row(f"{args.creature}, zero action", zero_r))
+    print(table_row(f"{label}, {'given' if args.params else 'best found'}", best))
+    print(table_row(f"{label}, zero action", zero_r))
     text = np.array2string(best["params"], precision=3, separator=",", max_line_width=10**4)
     print("gait params (c, A, φ per joint, then f):", text.strip("[]").replace(" ", ""))
 
