@@ -12,12 +12,15 @@ rad (the success bound). It prints, for the best gait met:
   `rewards.torso_velocity_xy`): their means and their per-step correlation;
 - the mean WalkForward reward per step (`rewards.walk_reward`), times 400 for a sequence;
 - the share of saturated joint-steps, the hottest winding and the largest tilt.
-A gait found is a lower bound on what the creature can walk with this actuator model and
-action range; the paper's Daisy4 walked at 0.62 m/s, and the criterion needs 0.1 m/s.
+`--shared` searches far fewer numbers: one mirrored waveform per joint kind shared by every
+leg, and a phase per leg (13 numbers for Daisy4, against 37). A gait found is a lower bound on
+what the creature can walk with this actuator model and action range; the paper's Daisy4
+walked at 0.62 m/s, and the criterion needs 0.1 m/s.
 
 Usage:
     python benchmarks/gait_probe.py daisy4 --rounds 10 --population 64
     python benchmarks/gait_probe.py daisy4 --range base=0.8   # a what-if action range
+    python benchmarks/gait_probe.py daisy4 --shared   # one waveform per joint kind, 13 numbers
     python benchmarks/gait_probe.py daisy4 --params=-0.23,0.05,...  # "=": it may start with -
 """
 
@@ -128,21 +131,80 @@ def initial_distribution(n_joints: int, std: float) -> tuple[np.ndarray, np.ndar
     return mean, spread
 
 
-def search(name, seconds, population=64, rounds=8, n_elite=8, seed=0, std=0.4, ranges=None) -> dict:
+def shared_layout(joint_names, default_pose) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int]:
+    """(kind index [A], leg index [A], mirror sign [A], K kinds, L legs) of '<leg>_<kind>' joints;
+    the sign is that of the default angle (+1 at 0), the mirrored legs' convention."""
+    kinds = [n.rsplit("_", 1)[-1] for n in joint_names]
+    legs = [n.rsplit("_", 1)[0] for n in joint_names]
+    kind_names, leg_names = list(dict.fromkeys(kinds)), list(dict.fromkeys(legs))
+    k = np.array([kind_names.index(x) for x in kinds])
+    leg = np.array([leg_names.index(x) for x in legs])
+    sign = np.where(np.asarray(default_pose) < 0, -1.0, 1.0)
+    return k, leg, sign, len(kind_names), len(leg_names)
+
+
+def shared_to_full(z: np.ndarray, joint_names, default_pose) -> np.ndarray:
+    """Shared gait z = (c [K], A [K], ψ [K - 1], leg phase [L], f) -> params [3A + 1].
+
+    Every leg runs one waveform per joint kind, mirror-signed: joint j of kind k on leg l gets
+    offset s_j c_k, amplitude A_k and phase θ_l + ψ_k (ψ_0 = 0) + π where s_j < 0 (so the
+    joint's action is s_j (c_k + A_k sin(2π f t + θ_l + ψ_k)))."""
+    k, leg, sign, n_k, n_l = shared_layout(joint_names, default_pose)
+    c, amp = z[:n_k], z[n_k : 2 * n_k]
+    psi = np.concatenate([[0.0], z[2 * n_k : 3 * n_k - 1]])
+    theta, f = z[3 * n_k - 1 : 3 * n_k - 1 + n_l], z[3 * n_k - 1 + n_l]
+    phase = theta[leg] + psi[k] + np.pi * (sign < 0)
+    return np.concatenate([sign * c[k], amp[k], phase, [f]])
+
+
+def shared_distribution(n_kinds: int, n_legs: int, std: float) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std of the shared gait's first round (as `initial_distribution`)."""
+    mean = np.concatenate(
+        [np.zeros(n_kinds), np.full(n_kinds, std), np.zeros(n_kinds - 1 + n_legs), [1.0]]
+    )
+    spread = np.concatenate(
+        [np.full(2 * n_kinds, std), np.full(n_kinds - 1 + n_legs, np.pi), [0.5]]
+    )
+    return mean, spread
+
+
+def search(
+    name,
+    seconds,
+    population=64,
+    rounds=8,
+    n_elite=8,
+    seed=0,
+    std=0.4,
+    ranges=None,
+    shared: bool = False,
+) -> dict:
+    """Cross-entropy search for the fastest gait: over every joint's (c, A, φ) and f, or with
+    `shared` over one mirrored waveform per joint kind and a phase per leg (`shared_to_full`)."""
+    from hebijax import creatures
+
     names, run = make_walker(name, seconds, ranges)
     n = len(names)
+    pose = creatures.load(name).spec.default_pose
     rng = np.random.default_rng(seed)
-    mean, spread = initial_distribution(n, std)
+    if shared:
+        _, _, _, n_k, n_l = shared_layout(names, pose)
+        mean, spread = shared_distribution(n_k, n_l, std)
+        to_full = lambda z: shared_to_full(z, names, pose)  # noqa: E731
+    else:
+        mean, spread = initial_distribution(n, std)
+        to_full = lambda z: z  # noqa: E731
     best = {"score": -np.inf}
     for r in range(rounds):
         samples = mean + spread * rng.standard_normal((population, mean.size))
         if r:
             samples[0] = mean  # the current mean is re-evaluated each round
-        out = [np.asarray(x) for x in run(samples.astype(np.float32))]  # 6 x [P, T], [P, T, 3]
+        full = np.stack([to_full(z) for z in samples]).astype(np.float32)  # [P, 3A + 1]
+        out = [np.asarray(x) for x in run(full)]  # 6 x [P, T], [P, T, 3]
         scores = gait_score(out[0], out[3])
         i = int(np.argmax(scores))
         if scores[i] > best["score"]:
-            best = {"score": float(scores[i]), "params": samples[i]}
+            best = {"score": float(scores[i]), "params": full[i].astype(np.float64)}
             best.update(summarise_gait(*(x[i] for x in out)))
         mean, spread = cem_step(samples, scores, n_elite)
         f = float(np.clip(best["params"][-1], *FREQ_RANGE))
@@ -193,6 +255,11 @@ def main(argv=None) -> None:
     p.add_argument("--std", type=float, default=0.4, help="initial offset/amplitude std")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
+        "--shared",
+        action="store_true",
+        help="search one mirrored waveform per joint kind and a phase per leg (far fewer numbers)",
+    )
+    p.add_argument(
         "--params", default="", help="evaluate this gait (3A + 1 numbers) instead of searching"
     )
     p.add_argument(
@@ -225,6 +292,7 @@ def main(argv=None) -> None:
             args.seed,
             args.std,
             ranges,
+            args.shared,
         )
         (zero_r,) = evaluate(args.creature, args.seconds, zero[None], ranges)
     print(

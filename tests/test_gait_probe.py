@@ -69,3 +69,29 @@ def test_parse_params_counts_and_names_the_layout():
     np.testing.assert_allclose(probe.parse_params("0.1, -0.2,0.5, 1", 1), [0.1, -0.2, 0.5, 1.0])
     with pytest.raises(ValueError, match=r"3 x 2 \+ 1 = 7"):
         probe.parse_params("0.1,0.2", 2)
+
+
+def test_shared_gait_mirrors_and_phases_by_hand():
+    # two legs (l, r) x two kinds (hip, knee); the right leg's joints are mirrored (negative).
+    names = ["l_hip", "l_knee", "r_hip", "r_knee"]
+    pose = [0.0, -1.0, -0.3, 1.0]  # signs: +, -, -, +
+    k, leg, sign, n_k, n_l = probe.shared_layout(names, pose)
+    assert (n_k, n_l) == (2, 2) and list(k) == [0, 1, 0, 1] and list(leg) == [0, 0, 1, 1]
+    np.testing.assert_array_equal(sign, [1, -1, -1, 1])
+    # z = (c_hip, c_knee, A_hip, A_knee, ψ_knee, θ_l, θ_r, f)
+    z = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.0, 1.0, 2.0])
+    full = probe.shared_to_full(z, names, pose)
+    np.testing.assert_allclose(full[:4], [0.1, -0.2, -0.1, 0.2])  # mirror-signed offsets
+    np.testing.assert_allclose(full[4:8], [0.3, 0.4, 0.3, 0.4])
+    np.testing.assert_allclose(full[8:12], [0.0, 0.5 + np.pi, 1.0 + np.pi, 1.5])
+    assert full[12] == 2.0
+    # the mirrored joint's action is the negated left-side waveform: s (c + A sin(θ))
+    t = np.array([0.1])
+    left = probe.gait_actions(full, t, 4)[0]
+    assert np.isclose(left[1], -(0.2 + 0.4 * np.sin(2 * np.pi * 2.0 * 0.1 + 0.5)))
+
+
+def test_shared_distribution_sizes():
+    mean, spread = probe.shared_distribution(3, 4, 0.4)  # Daisy4: 3 kinds, 4 legs -> 13 numbers
+    assert mean.shape == spread.shape == (13,)
+    assert mean[-1] == 1.0 and spread[-1] == 0.5 and np.all(spread[6:12] == np.pi)
