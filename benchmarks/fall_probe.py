@@ -104,7 +104,7 @@ def rollout_tilts(
 
 def main(argv=None) -> None:
     # pose_probe is a sibling script (benchmarks/ is on the path)
-    from pose_probe import parse_ranges, range_label
+    from pose_probe import add_range_argument, parse_ranges, range_label
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creatures", nargs="+")
@@ -122,13 +122,7 @@ def main(argv=None) -> None:
     p.add_argument(
         "--joints", default="", help="comma-separated joint kinds that get noise (default all)"
     )
-    p.add_argument(
-        "--range",
-        action="append",
-        default=[],
-        help="KIND=RAD (±RAD) or KIND=STRAIGHTEN:FOLD: what-if action range of that joint kind "
-        "(repeatable)",
-    )
+    add_range_argument(p)
     args = p.parse_args(argv)
     kinds = tuple(k.strip() for k in args.joints.split(",") if k.strip())
     ranges = parse_ranges(args.range, "--range")

@@ -115,12 +115,6 @@ def make_walker(name: str, seconds: float, ranges: dict | None = None):
     return s.joint_names, jax.jit(jax.vmap(one))
 
 
-def cem_step(samples, scores, n_elite: int, min_std: float = 0.05):
-    """samples [P, D], scores [P] -> (mean [D], std [D]) of the n_elite best, std >= min_std."""
-    elite = samples[np.argsort(scores)[::-1][:n_elite]]
-    return elite.mean(axis=0), np.maximum(elite.std(axis=0), min_std)
-
-
 def initial_distribution(n_joints: int, std: float) -> tuple[np.ndarray, np.ndarray]:
     """Mean and std of the first round: offsets 0, amplitudes `std`, phases spread over ±π,
     frequency 1 Hz ± 0.5."""
@@ -181,6 +175,8 @@ def search(
 ) -> dict:
     """Cross-entropy search for the fastest gait: over every joint's (c, A, φ) and f, or with
     `shared` over one mirrored waveform per joint kind and a phase per leg (`shared_to_full`)."""
+    from lift_probe import cem_update  # a sibling script
+
     from hebijax import creatures
 
     names, run = make_walker(name, seconds, ranges)
@@ -206,7 +202,7 @@ def search(
         if scores[i] > best["score"]:
             best = {"score": float(scores[i]), "params": full[i].astype(np.float64)}
             best.update(summarise_gait(*(x[i] for x in out)))
-        mean, spread = cem_step(samples, scores, n_elite)
+        mean, spread = cem_update(samples, scores, n_elite)
         f = float(np.clip(best["params"][-1], *FREQ_RANGE))
         print(
             f"round {r + 1}/{rounds}: best: vx {best['vx']:.3f} m/s (reward's estimate "
@@ -262,14 +258,10 @@ def main(argv=None) -> None:
     p.add_argument(
         "--params", default="", help="evaluate this gait (3A + 1 numbers) instead of searching"
     )
-    p.add_argument(
-        "--range",
-        action="append",
-        default=[],
-        help="KIND=RAD or KIND=STRAIGHTEN:FOLD what-if action range (repeatable)",
-    )
+    from pose_probe import add_range_argument, parse_ranges, range_label  # a sibling script
+
+    add_range_argument(p)
     args = p.parse_args(argv)
-    from pose_probe import parse_ranges, range_label  # a sibling script
 
     from hebijax import creatures
 

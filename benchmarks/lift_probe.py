@@ -172,17 +172,12 @@ def search(
 
 def main(argv=None) -> None:
     # pose_probe is a sibling script (benchmarks/ is on the path)
-    from pose_probe import parse_ranges, range_label
+    from pose_probe import add_range_argument, parse_ranges, range_label
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creature")
     p.add_argument("--action", action="append", default=[], help="JOINT=V,...; repeatable")
-    p.add_argument(
-        "--range",
-        action="append",
-        default=[],
-        help="KIND=RAD or KIND=STRAIGHTEN:FOLD what-if range",
-    )
+    add_range_argument(p)
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--search", type=int, default=0, metavar="FOOT", help="search a lift of FOOT")
     p.add_argument("--population", type=int, default=64)

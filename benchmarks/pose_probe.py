@@ -53,6 +53,18 @@ def parse_ranges(items: list[str], flag: str = "--range") -> dict[str, float | t
     return {k: v if len(v) == 2 else v[0] for k, v in parsed.items()}
 
 
+def add_range_argument(parser) -> None:
+    """The probes' repeatable `--range KIND=RAD | KIND=STRAIGHTEN:FOLD` what-if flag (read it
+    with `parse_ranges(args.range)`)."""
+    parser.add_argument(
+        "--range",
+        action="append",
+        default=[],
+        help="KIND=RAD (±RAD) or KIND=STRAIGHTEN:FOLD: what-if action range of that joint kind "
+        "(repeatable; creatures.with_action_range)",
+    )
+
+
 def range_label(ranges: dict) -> str:
     """{"knee": 0.6, "hip": (0.2, 0.5)} -> " knee ±0.6 hip 0.2:0.5" (straighten:fold)."""
     return "".join(

@@ -57,14 +57,6 @@ def test_summarise_gait_by_hand():
     assert np.isnan(flat["corr"])  # a constant estimate has no correlation
 
 
-def test_cem_step_keeps_the_elite():
-    samples = np.array([[0.0], [1.0], [2.0], [3.0]])
-    mean, std = probe.cem_step(samples, np.array([0.0, 3.0, 1.0, 2.0]), n_elite=2)
-    assert mean[0] == 2.0 and std[0] == 1.0  # the elite are samples 1 and 3: values 1, 3
-    _, floor = probe.cem_step(samples, np.array([5.0, 0.0, 0.0, 0.0]), n_elite=1)
-    assert floor[0] == 0.05
-
-
 def test_parse_params_counts_and_names_the_layout():
     np.testing.assert_allclose(probe.parse_params("0.1, -0.2,0.5, 1", 1), [0.1, -0.2, 0.5, 1.0])
     with pytest.raises(ValueError, match=r"3 x 2 \+ 1 = 7"):

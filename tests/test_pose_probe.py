@@ -78,3 +78,13 @@ def test_parse_ranges_one_or_straighten_fold():
     for bad in ("knee", "knee=a", "knee=0.1:0.2:0.3"):
         with pytest.raises(ValueError, match="KIND=RAD:RAD"):
             probe.parse_ranges([bad])
+
+
+def test_range_argument_repeats_into_parse_ranges():
+    import argparse
+
+    p = argparse.ArgumentParser()
+    probe.add_range_argument(p)
+    assert p.parse_args([]).range == []
+    args = p.parse_args(["--range", "knee=0.6", "--range", "hip=0.2:0.5"])
+    assert probe.parse_ranges(args.range) == {"knee": 0.6, "hip": (0.2, 0.5)}
