@@ -88,7 +88,7 @@ def make_walker(name: str, seconds: float, ranges: dict | None = None):
     low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)
     steps = round(seconds / cfg.control_dt)
     times = jnp.arange(steps) * cfg.control_dt  # [T]
-    state0, _, _ = henv.reset(c, cfg, jax.random.key(0))
+    state0 = jax.jit(lambda k: henv.reset(c, cfg, k)[0])(jax.random.key(0))  # one program
     forward = (1.0, 0.0)
 
     def one(params):

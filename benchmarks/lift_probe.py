@@ -76,7 +76,7 @@ def make_holder(name: str, seconds: float, ranges: dict):
     s, cfg = c.spec, henv.EnvConfig()
     low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)
     keys = [f"foot_height_{i + 1}" for i in range(s.n_feet)]
-    state0, _, _ = henv.reset(c, cfg, jax.random.key(0))
+    state0 = jax.jit(lambda k: henv.reset(c, cfg, k)[0])(jax.random.key(0))  # one program
     steps = round(seconds / cfg.control_dt)
     mass = c.mjx_model.body_mass / jnp.sum(c.mjx_model.body_mass)  # [nbody]
     sites = jnp.asarray(s.foot_site_ids)  # [n, P]

@@ -138,9 +138,12 @@ def settle(name: str, offsets: dict[str, float], seconds: float) -> dict:
         state = henv.step(c, cfg, state, action)[0]
         return state, jnp.abs(state.data.qfrc_actuator[dofs]).max()  # N·m
 
-    state, _, _ = henv.reset(c, cfg, jax.random.key(0))
     steps = round(seconds / cfg.control_dt)
-    state, torques = jax.jit(lambda st: jax.lax.scan(body, st, None, length=steps))(state)
+
+    def run(key):  # reset and hold in one program: eager reset dispatches ~500 tiny compiles
+        return jax.lax.scan(body, henv.reset(c, cfg, key)[0], None, length=steps)
+
+    state, torques = jax.jit(run)(jax.random.key(0))
     qpos = np.asarray(state.data.qpos)
     joints = qpos[np.asarray(s.joint_qpos_adr)]  # [A]
     error = np.asarray(s.default_pose) + offsets_rad - joints  # [A] set-point - position

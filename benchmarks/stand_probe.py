@@ -27,7 +27,7 @@ def probe(name: str, substeps: int | None) -> str:
     args = argparse.Namespace(opt=[], substeps=substeps)
     c = physics.variant(creatures.load(name), args)
     cfg = physics.env_config(args)
-    state, _, _ = henv.reset(c, cfg, jax.random.key(0))
+    state = jax.jit(lambda k: henv.reset(c, cfg, k)[0])(jax.random.key(0))  # one program
     step = jax.jit(lambda s, d: henv.step(c, cfg, s, d)[0])
     zero = jnp.zeros(c.spec.act_dim)
     state = jax.block_until_ready(step(state, zero))  # compile

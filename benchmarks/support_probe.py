@@ -46,7 +46,7 @@ def probe(name: str, seconds: float = 2.0) -> list[str]:
 
     c = creatures.load(name)
     cfg = henv.EnvConfig()
-    state, _, _ = henv.reset(c, cfg, jax.random.key(0))
+    state = jax.jit(lambda k: henv.reset(c, cfg, k)[0])(jax.random.key(0))  # one program
     step = jax.jit(lambda s, d: henv.step(c, cfg, s, d)[0])
     zero = jnp.zeros(c.spec.act_dim)
     for _ in range(round(seconds / cfg.control_dt)):

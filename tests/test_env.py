@@ -231,7 +231,7 @@ def test_reset_resamples_pedestals_target_and_randomisation():
     k = np.asarray(state.actuator_params.spring_k)
     assert np.ptp(k[:, 0]) > 0 and np.all(k[:, 1] <= 1.1 * 170.0 + 1e-3)
     # defaults: nothing randomised
-    plain = env.reset(creature("daisy4"), CFG, jax.random.key(0))[0]
+    plain = jax.jit(functools.partial(env.reset, creature("daisy4"), CFG))(jax.random.key(0))[0]
     np.testing.assert_array_equal(plain.model_fields["body_mass"], cr.mjx_model.body_mass)
 
 
@@ -243,7 +243,7 @@ def test_periodic_pedestal_field_follows_the_robot():
 
     cr = creatures.load("daisy4", "pedestals")
     cfg = env.EnvConfig(h_max=0.04)
-    state, _, _ = env.reset(cr, cfg, jax.random.key(5))
+    state, _, _ = jax.jit(functools.partial(env.reset, cr, cfg))(jax.random.key(5))
     qpos = state.data.qpos.at[cr.spec.root_qpos_adr].add(12.3)
     state = state.replace(data=state.data.replace(qpos=qpos))
     new, _, _, _ = jax.jit(functools.partial(env.step, cr, cfg))(state, jnp.zeros(cr.spec.act_dim))

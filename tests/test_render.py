@@ -84,9 +84,8 @@ def test_sampled_rollout_is_seeded_and_differs_from_the_mean(restored):
     exp, state, _ = restored
     policy = render.lane_policy(state, 0)
     mean = render.rollout(exp, policy, TASK, STEPS)
-    a = render.rollout(exp, policy, TASK, STEPS, seed=3, sample=True)
-    b = render.rollout(exp, policy, TASK, STEPS, seed=3, sample=True)
-    c = render.rollout(exp, policy, TASK, STEPS, seed=4, sample=True)
+    sampled = render.rollout_fn(exp, TASK, STEPS, sample=True)  # traced once for a, b and c
+    a, b, c = (render.run_rollout(sampled, policy, seed) for seed in (3, 3, 4))
     np.testing.assert_array_equal(a["qpos"], b["qpos"])  # same key: same noise
     assert np.abs(a["qpos"] - c["qpos"]).max() > 1e-6  # other key: other noise
     assert np.abs(a["qpos"] - mean["qpos"]).max() > 1e-6  # std >= 0.3: not the mean
