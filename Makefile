@@ -12,7 +12,7 @@ LOCK   := requirements/ci.lock
 # same machine (CI clones afresh every run) reuse it; override to keep it in ./.cache instead.
 export JAX_COMPILATION_CACHE_DIR ?= $(HOME)/.cache/hebijax/jax
 export MUJOCO_GL ?= egl
-PYTEST_ARGS ?= -n 2
+PYTEST_ARGS ?= -n 2 --dist loadgroup
 WORKDIR ?= runs/quickstart
 
 .PHONY: setup test test-slow lint format train clean

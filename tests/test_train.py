@@ -140,6 +140,11 @@ def final_state(workdir: pathlib.Path, cfg_args):
     return state, host
 
 
+# The tests that read the straight run share one xdist worker (`--dist loadgroup`, the
+# Makefile), so the module fixture trains it once per session, not once per worker.
+STRAIGHT = pytest.mark.xdist_group("straight_run")
+
+
 @pytest.fixture(scope="module")
 def straight_run(tmp_path_factory):
     """4 chunks of the tiny config in one go: the reference for exact resume. Trained here, in
@@ -151,6 +156,7 @@ def straight_run(tmp_path_factory):
     return workdir
 
 
+@STRAIGHT
 def test_tiny_run_writes_every_artifact(straight_run):
     for name in ("config.json", "metrics.jsonl", "episodes.jsonl", "results.json", "report.md"):
         assert (straight_run / name).exists(), name
@@ -175,6 +181,7 @@ def assert_same_run(reference: pathlib.Path, workdir: pathlib.Path) -> None:
     assert (reference / "episodes.jsonl").read_text() == (workdir / "episodes.jsonl").read_text()
 
 
+@STRAIGHT
 def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
     """Train, interrupt with SIGINT after the first checkpoint, resume: bitwise the same run."""
     workdir = tmp_path / "resumed"
@@ -199,6 +206,7 @@ def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
     assert_same_run(straight_run, workdir)
 
 
+@STRAIGHT
 def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, capsys):
     """Run 2 of the 4 episodes as a budget-2 run, then resume it with budget 4: its replay grows
     (replay.grow) and the run ends bitwise where a run planned for 4 from the start ends."""
@@ -214,6 +222,7 @@ def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, caps
     assert "a budget may grow on resume, not shrink" in capsys.readouterr().err
 
 
+@STRAIGHT
 def test_workdir_of_another_config_is_refused(straight_run, capsys):
     assert train.cli([TINY, "--config.seed=5", f"--workdir={straight_run}"]) == 2
     assert "different config (fields ['seed'])" in capsys.readouterr().err
