@@ -34,6 +34,14 @@ NAMES = [n for n in PAPER if n in creatures.names()]
 # compile each (~20-120 s on the shared 2-core CPU); the other creatures are `slow`.
 FAST = ("daisy4", "florence", "florence_skates")
 SOME = [n if n in FAST else pytest.param(n, marks=pytest.mark.slow) for n in NAMES]
+
+
+def same_worker(name):
+    """The tests that read `rollout(name)` share one xdist worker (`--dist loadgroup`), so each
+    creature's rollout is compiled and run once per session, not once per worker."""
+    return pytest.param(name, marks=pytest.mark.xdist_group(f"rollout_{name}"))
+
+
 CFG = env.EnvConfig(episode_steps=200, sequence_steps=100)
 B, T = 4, 250  # lanes, control steps per chunk
 NAN_AT = ((0, 10, 0), (1, 20, 0), (1, 20, 1))  # (lane, step, joint) of NaN action entries
@@ -110,7 +118,7 @@ def test_obs_layout_is_contiguous_and_complete():
     assert stops == 168 and lay["filter"] == slice(72, 132) and lay["target"] == slice(166, 168)
 
 
-@pytest.mark.parametrize("name", SOME)
+@pytest.mark.parametrize("name", [same_worker(n) if n in FAST else n for n in SOME])
 def test_rollout_finite_traced_once_and_estimates_exact(name):
     """4 lanes × 250 random-action steps; reused below. Estimates vs simulator truth.
 
@@ -138,7 +146,7 @@ def test_rollout_finite_traced_once_and_estimates_exact(name):
     assert np.abs(priv["height"]).max() < 1.5  # nothing flew off
 
 
-@pytest.mark.parametrize("name", FAST)
+@pytest.mark.parametrize("name", [same_worker(n) for n in FAST])
 def test_rollout_info_nan_truncation_and_layout(name):
     _, _, obs, proprio, info, extra = rollout(name)
     cr = creature(name)
@@ -181,7 +189,7 @@ def test_ten_thousand_random_steps_finite(name):
 def test_bad_action_fails_at_trace_time():
     cr = creature("daisy4")
     reset, _ = programs("daisy4")
-    state = jax.tree.map(lambda x: x[0], rollout("daisy4")[0])
+    state = jax.tree.map(lambda x: x[0], reset(jax.random.split(jax.random.key(0), B))[0])
     step = functools.partial(env.step, cr, CFG)
     with pytest.raises(ValueError, match=r"shape \(13,\).*\(12,\)"):
         jax.eval_shape(step, state, jnp.zeros(13))
