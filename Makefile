@@ -22,7 +22,9 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml $(LOCK)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c $(LOCK) -e '.[dev]'
+	# --no-compile: byte-compile only what is imported, on first import (install 137 s -> 67 s on
+	# the 2-core CI machine, warm pip cache, 2026-12-17)
+	$(PY) -m pip install -q --no-compile -c $(LOCK) -e '.[dev]'
 	touch $(STAMP)
 
 test: $(STAMP)
