@@ -2,7 +2,9 @@
 
 A warm CI run of the same commit took 686 s once and 868 s another time on the same 2-core
 machine and cache (2026-12-17). Some programs got a new cache key in a later run, so they were
-compiled again (up to ~100 s each on this CPU). This tool names them.
+compiled again (up to ~100 s each on this CPU). This tool named them, and a diff of two dumped
+module texts found the cause: stale JAX staging caches (see `_fresh_trace_caches` in
+tests/conftest.py, which fixed it).
 
 As a pytest plugin it logs, for every XLA compile, the test running, the module name and the
 persistent-cache key, one TSV row each, to $CACHE_KEYS_DIR/keys_<pid>.tsv (default

@@ -24,6 +24,40 @@ jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 ROOT = _ROOT
 
 
+def _fresh_trace_caches() -> None:
+    """Empty JAX's staging caches (traced jaxprs), keeping every compiled executable.
+
+    Without this a program's module text, and so its persistent-cache key, depended on what the
+    process traced before: a cached outer jaxpr (e.g. `jnp.remainder` on i32[1]) can still hold
+    an inner `_where` jaxpr that the LRU has since evicted, so a later trace gets a second copy
+    of that function and one more private function in the module. Under `-n 2` the tests before
+    a program differ from run to run, so 1-8 programs a run were compiled again (up to ~100 s
+    each on the 2-core CI machine; `benchmarks/cache_keys.py` names them). Traced from empty
+    staging caches, a program lowers as in a fresh process, whatever ran before. Compiled
+    functions stay cached (their C++ fast path), so `functools.cache`d programs are not
+    retraced. `jax._src.util.clear_all_caches` is private (jax 0.10; `jax.clear_caches()`
+    would also drop the compiled executables); without it, this does nothing.
+    """
+    from jax._src import util
+
+    clear = getattr(util, "clear_all_caches", None)
+    if clear is not None:
+        clear()
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_fixture_setup(fixturedef, request):
+    if fixturedef.scope != "function":  # session and module fixtures trace shared programs
+        _fresh_trace_caches()
+    return (yield)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item):
+    _fresh_trace_caches()  # after the fixtures, right before the test body
+    return (yield)
+
+
 @pytest.fixture
 def key():
     """A deterministic PRNG key; tests that need several split it."""

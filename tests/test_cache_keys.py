@@ -3,6 +3,8 @@
 import importlib.util
 import pathlib
 
+import jax
+
 _PATH = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "cache_keys.py"
 _SPEC = importlib.util.spec_from_file_location("cache_keys", _PATH)
 cache_keys = importlib.util.module_from_spec(_SPEC)
@@ -34,3 +36,18 @@ def test_changed_keys_by_hand(tmp_path, capsys):
     assert cache_keys.main([str(tmp_path / "a"), str(tmp_path / "b")]) == 0
     assert capsys.readouterr().out.splitlines()[-1] == "2 of 3 (test, program) pairs changed key"
     assert cache_keys.main([]) == 2
+
+
+def test_fresh_trace_caches_empties_the_staging_caches(request):
+    # conftest.py calls this before each test body, so that a program's module text (and cache
+    # key) does not depend on which tests ran before it in the worker. If a JAX upgrade drops or
+    # changes `jax._src.util.clear_all_caches`, the hook silently does nothing: this fails.
+    from jax._src import pjit
+
+    fresh_trace_caches = request.config.pluginmanager.get_plugin(
+        str(pathlib.Path(__file__).with_name("conftest.py"))
+    )._fresh_trace_caches
+    jax.jit(lambda x: x + 1.0)(1.0)
+    assert pjit._infer_params_cached.cache_info().currsize >= 1
+    fresh_trace_caches()
+    assert pjit._infer_params_cached.cache_info().currsize == 0
