@@ -96,6 +96,11 @@ def changed_keys(a: dict, b: dict) -> list[tuple[str, str, set[str], set[str]]]:
     return rows
 
 
+def _short(keys: set[str]) -> str:
+    """The keys' last 12 hex digits, sorted and comma-joined; "-" for none."""
+    return ",".join(sorted(k[-12:] for k in keys)) or "-"
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 2:
         print("usage: python benchmarks/cache_keys.py RUN_DIR_A RUN_DIR_B", file=sys.stderr)
@@ -103,8 +108,7 @@ def main(argv: list[str]) -> int:
     a, b = (read_keys(pathlib.Path(p)) for p in argv)
     rows = changed_keys(a, b)
     for test, module, only_a, only_b in rows:
-        short = lambda ks: ",".join(sorted(k[-12:] for k in ks)) or "-"  # noqa: E731
-        print(f"{test}\t{module}\ta:{short(only_a)}\tb:{short(only_b)}")
+        print(f"{test}\t{module}\ta:{_short(only_a)}\tb:{_short(only_b)}")
     print(f"{len(rows)} of {len(a.keys() & b.keys())} (test, program) pairs changed key")
     return 0
 
