@@ -7,7 +7,9 @@ cross-entropy search (`--population` gaits per round, vmapped, `--rounds` rounds
 offsets c, amplitudes A and phases φ of every joint and one frequency f maximises the true
 forward speed (privileged vx in F_H, the quantity WalkForward's criterion scores) over the
 last half of the run, less 1 m/s per radian by which the largest |roll|, |pitch| exceeds 0.4
-rad (the success bound). It prints, for the best gait met:
+rad (the success bound). `--objective reward` maximises the WalkForward reward instead (its
+mean per step over the last half, less the same tilt penalty): what the learner is paid, rotation
+gate included. It prints, for the best gait met:
 - the true mean vx, and the reward's own estimate of it (the stand foot's FK velocity,
   `rewards.torso_velocity_xy`): their means and their per-step correlation;
 - the mean WalkForward reward per step (`rewards.walk_reward`), times 400 for a sequence;
@@ -21,6 +23,7 @@ Usage:
     python benchmarks/gait_probe.py daisy4 --rounds 10 --population 64
     python benchmarks/gait_probe.py daisy4 --range base=0.8   # a what-if action range
     python benchmarks/gait_probe.py daisy4 --shared   # one waveform per joint kind, 13 numbers
+    python benchmarks/gait_probe.py daisy4 --objective reward   # the best-paid gait
     python benchmarks/gait_probe.py daisy4 --params=-0.23,0.05,...  # "=": it may start with -
 """
 
@@ -53,6 +56,16 @@ def gait_score(vx: np.ndarray, tilt: np.ndarray) -> np.ndarray:
     the whole run's largest tilt beyond TILT_BOUND."""
     half = vx.shape[1] // 2
     return vx[:, half:].mean(axis=1) - np.maximum(0.0, tilt.max(axis=1) - TILT_BOUND)
+
+
+OBJECTIVES = ("speed", "reward")  # the scored series: true vx, or the walk reward per step
+
+
+def objective_score(objective: str, vx, reward, tilt) -> np.ndarray:
+    """[P] scores of the searched `objective` (OBJECTIVES) from vx, reward, tilt [P, T]."""
+    if objective not in OBJECTIVES:
+        raise ValueError(f"--objective={objective!r}: allowed values are {', '.join(OBJECTIVES)}")
+    return gait_score(vx if objective == "speed" else reward, tilt)
 
 
 def summarise_gait(vx, est_vx, reward, tilt, sat, temp, terms=None) -> dict:
@@ -172,10 +185,13 @@ def search(
     std=0.4,
     ranges=None,
     shared: bool = False,
+    objective: str = "speed",
 ) -> dict:
     """Cross-entropy search for the fastest gait: over every joint's (c, A, φ) and f, or with
     `shared` over one mirrored waveform per joint kind and a phase per leg (`shared_to_full`)."""
     from lift_probe import cem_update  # a sibling script
+
+    objective_score(objective, *np.zeros((3, 1, 2)))  # a bad objective fails before compiling
 
     from hebijax import creatures
 
@@ -197,7 +213,7 @@ def search(
             samples[0] = mean  # the current mean is re-evaluated each round
         full = np.stack([to_full(z) for z in samples]).astype(np.float32)  # [P, 3A + 1]
         out = [np.asarray(x) for x in run(full)]  # 6 x [P, T], [P, T, 3]
-        scores = gait_score(out[0], out[3])
+        scores = objective_score(objective, out[0], out[2], out[3])
         i = int(np.argmax(scores))
         if scores[i] > best["score"]:
             best = {"score": float(scores[i]), "params": full[i].astype(np.float64)}
@@ -256,6 +272,12 @@ def main(argv=None) -> None:
         help="search one mirrored waveform per joint kind and a phase per leg (far fewer numbers)",
     )
     p.add_argument(
+        "--objective",
+        default="speed",
+        choices=OBJECTIVES,
+        help="speed: the true forward speed; reward: the WalkForward reward per step",
+    )
+    p.add_argument(
         "--params", default="", help="evaluate this gait (3A + 1 numbers) instead of searching"
     )
     from pose_probe import add_range_argument, parse_ranges, range_label  # a sibling script
@@ -285,6 +307,7 @@ def main(argv=None) -> None:
             args.std,
             ranges,
             args.shared,
+            args.objective,
         )
         (zero_r,) = evaluate(args.creature, args.seconds, zero[None], ranges)
     print(

@@ -44,6 +44,16 @@ def test_gait_score_by_hand():
     np.testing.assert_allclose(probe.gait_score(vx, tilt), [0.3, 0.0])
 
 
+def test_objective_score_picks_the_series_by_hand():
+    vx = np.array([[0.0, 0.0, 0.2, 0.4]])  # last half: 0.3 m/s
+    reward = np.array([[1.0, 1.0, 0.1, 0.2]])  # last half: 0.15 per step
+    tilt = np.array([[0.1, 0.6, 0.1, 0.1]])  # 0.2 rad past the bound
+    np.testing.assert_allclose(probe.objective_score("speed", vx, reward, tilt), [0.1])
+    np.testing.assert_allclose(probe.objective_score("reward", vx, reward, tilt), [-0.05])
+    with pytest.raises(ValueError, match="--objective='vx': allowed values are speed, reward"):
+        probe.objective_score("vx", vx, reward, tilt)
+
+
 def test_summarise_gait_by_hand():
     vx = np.array([5.0, 5.0, 0.1, 0.3])  # last half: 0.1, 0.3
     est = np.array([0.0, 0.0, 0.2, 0.6])  # last half 0.2, 0.6: perfectly correlated with vx
