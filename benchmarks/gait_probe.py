@@ -222,7 +222,8 @@ def search(
         f = float(np.clip(best["params"][-1], *FREQ_RANGE))
         print(
             f"round {r + 1}/{rounds}: best: vx {best['vx']:.3f} m/s (reward's estimate "
-            f"{best['est_vx']:.3f}), {f:.2f} Hz, tilt {best['max_tilt']:.2f} rad, "
+            f"{best['est_vx']:.3f}), walk reward {400 * best['reward']:.0f} per 400 steps, "
+            f"{f:.2f} Hz, tilt {best['max_tilt']:.2f} rad, "
             f"round median score {np.median(scores):.3f}",
             flush=True,
         )
