@@ -61,10 +61,15 @@ def gait_score(vx: np.ndarray, tilt: np.ndarray) -> np.ndarray:
 OBJECTIVES = ("speed", "reward")  # the scored series: true vx, or the walk reward per step
 
 
-def objective_score(objective: str, vx, reward, tilt) -> np.ndarray:
-    """[P] scores of the searched `objective` (OBJECTIVES) from vx, reward, tilt [P, T]."""
+def check_objective(objective: str) -> None:
+    """ValueError naming the allowed values unless `objective` is one of OBJECTIVES."""
     if objective not in OBJECTIVES:
         raise ValueError(f"--objective={objective!r}: allowed values are {', '.join(OBJECTIVES)}")
+
+
+def objective_score(objective: str, vx, reward, tilt) -> np.ndarray:
+    """[P] scores of the searched `objective` (OBJECTIVES) from vx, reward, tilt [P, T]."""
+    check_objective(objective)
     return gait_score(vx if objective == "speed" else reward, tilt)
 
 
@@ -187,11 +192,12 @@ def search(
     shared: bool = False,
     objective: str = "speed",
 ) -> dict:
-    """Cross-entropy search for the fastest gait: over every joint's (c, A, φ) and f, or with
-    `shared` over one mirrored waveform per joint kind and a phase per leg (`shared_to_full`)."""
+    """Cross-entropy search for the best gait by `objective` (fastest, or best-paid by the walk
+    reward): over every joint's (c, A, φ) and f, or with `shared` over one mirrored waveform per
+    joint kind and a phase per leg (`shared_to_full`)."""
     from lift_probe import cem_update  # a sibling script
 
-    objective_score(objective, *np.zeros((3, 1, 2)))  # a bad objective fails before compiling
+    check_objective(objective)  # before compiling
 
     from hebijax import creatures
 
