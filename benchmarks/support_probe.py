@@ -2,7 +2,8 @@
 
 The robot is reset and held at zero action (set-points at the default pose) for 2 s; then, for
 each foot i, the whole-robot centre of mass is tested against the support polygon of the other
-feet (their lowest reference points, xy): inside or not, and the distance to the nearest edge.
+feet (their lowest reference points, xy): inside or not, and the signed distance to the nearest
+edge line (`lift_probe.polygon_margin`: negative outside).
 A static LiftFoot_i without tilting the torso needs the COM inside (a quadruped's triangle); a
 negative answer means the robot must shift its body or lean to lift that foot.
 
@@ -17,29 +18,10 @@ import argparse
 import numpy as np
 
 
-def cross2(a: np.ndarray, b: np.ndarray) -> float:
-    """z component of the 2-D cross product a x b."""
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
-def support_margin(com: np.ndarray, polygon: np.ndarray) -> tuple[bool, float]:
-    """(COM inside the convex polygon [P, 2] given in order, distance to its nearest edge in m)."""
-    edges = [(polygon[i], polygon[(i + 1) % len(polygon)]) for i in range(len(polygon))]
-    sides = [cross2(b - a, com - a) for a, b in edges]
-    distances = [abs(s) / np.linalg.norm(b - a) for s, (a, b) in zip(sides, edges, strict=True)]
-    inside = all(s > 0 for s in sides) or all(s < 0 for s in sides)
-    return inside, min(distances)
-
-
-def convex_order(points: np.ndarray) -> np.ndarray:
-    """Points [P, 2] sorted by angle about their mean (a convex polygon's vertex order)."""
-    centre = points.mean(axis=0)
-    return points[np.argsort(np.arctan2(*(points - centre).T[::-1]))]
-
-
 def probe(name: str, seconds: float = 2.0) -> list[str]:
     import jax
     import jax.numpy as jnp
+    from lift_probe import polygon_margin  # sibling script (benchmarks/ is on sys.path)
 
     from hebijax import creatures
     from hebijax import env as henv
@@ -59,8 +41,8 @@ def probe(name: str, seconds: float = 2.0) -> list[str]:
     rows = []
     for foot in range(c.spec.n_feet):
         others = np.delete(lowest[:, :2], foot, axis=0)
-        inside, margin = support_margin(com, convex_order(others))
-        rows.append(f"| {name} | {foot + 1} | {torso_z:.3f} | {inside} | {margin:.3f} |")
+        margin = float(polygon_margin(com, others))  # signed: < 0 outside
+        rows.append(f"| {name} | {foot + 1} | {torso_z:.3f} | {margin > 0} | {margin:.3f} |")
     return rows
 
 
