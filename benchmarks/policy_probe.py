@@ -1,0 +1,143 @@
+"""Probe: what does a trained policy do over whole episodes? Tilt over time, speed, reward.
+
+Restores the latest checkpoint of a `hebijax.train` workdir (`hebijax.render.restore_run`) and
+runs one lane's policy for `--task` from `--episodes` reset keys, as the actor acts (sampled,
+a = clip(mu + sigma eps, -1, 1)) and as its mean (a = clip(mu, -1, 1)). Each 400-step sequence is
+scored by the protocol's own code (`tasks.sequence_stats`, `tasks.success`), and the tilt is
+looked at over time: how many steps exceed the 0.4 rad bound (|roll| or |pitch|), when the
+first excess comes, and the 50th/90th percentile of max(|roll|, |pitch|) per step. It tells a
+gait that passes but for a brief stumble from one that walks tilted throughout.
+
+Usage:
+    python benchmarks/policy_probe.py /tmp/runs/cpu_d4_walk --task walk_forward --episodes 4
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+
+import numpy as np
+
+TILT_BOUND = 0.4  # rad, hebijax.tasks.THRESHOLDS["max_abs_roll_pitch"]
+
+
+def tilt_profile(roll: np.ndarray, pitch: np.ndarray, bound: float = TILT_BOUND) -> dict:
+    """roll, pitch [T] rad -> share of steps with |roll| or |pitch| > bound, the first such step
+    (-1 if none), and the 50th / 90th percentile of max(|roll|, |pitch|) per step."""
+    tilt = np.maximum(np.abs(roll), np.abs(pitch))  # [T]
+    over = np.flatnonzero(tilt > bound)
+    return {
+        "share_over": float(len(over) / len(tilt)),
+        "first_over": int(over[0]) if len(over) else -1,
+        "p50": float(np.percentile(tilt, 50)),
+        "p90": float(np.percentile(tilt, 90)),
+    }
+
+
+def episode_fn(exp, task: str, lane: int, sample: bool):
+    """Jitted fn(policy params, key) -> (privileged info {name: [T]}, reward [T] of `task`) for
+    one episode (`env_fns.episode_steps` control steps) from `env_fns.reset`."""
+    import jax
+    import jax.numpy as jnp
+
+    from hebijax.sacx import agent
+
+    k = exp.lane_tasks(lane).index(task)  # intention
+    channel = exp.task_names.index(task)  # env reward channel
+    nets = agent.build(exp.agent_config, exp.env_fns).nets
+    steps = exp.env_fns.episode_steps
+
+    def run(params, key):
+        reset_key, noise_key = jax.random.split(key)
+        env_state, obs = exp.env_fns.reset(reset_key)
+
+        def body(carry, step_key):
+            env_state, obs = carry
+            mean, std = nets.policy_apply(params, obs)  # [K, A] each
+            noise = jax.random.normal(step_key, mean[k].shape) if sample else 0.0
+            action = jnp.clip(mean[k] + std[k] * noise, -1.0, 1.0)  # [A]
+            env_state, obs, rewards, info = exp.env_fns.step(env_state, action)
+            privileged = {n[len("privileged/") :]: v for n, v in info.items() if "privileged/" in n}
+            return (env_state, obs), (privileged, rewards[channel])
+
+        _, out = jax.lax.scan(body, (env_state, obs), jax.random.split(noise_key, steps))
+        return out
+
+    return jax.jit(run)
+
+
+def sequence_rows(privileged: dict, reward: np.ndarray, task: str, creature: str, seq: int):
+    """Per-sequence dicts (protocol stats, success and the tilt profile) of one episode."""
+    from hebijax import tasks
+
+    rows = []
+    for s in range(0, len(reward) - seq + 1, seq):
+        part = {n: np.asarray(v[s : s + seq]) for n, v in privileged.items()}
+        stats = tasks.sequence_stats(part, reward[s : s + seq])
+        rows.append(
+            {
+                "sequence": s // seq + 1,
+                "vx": float(stats.mean_vx),
+                "vy": float(stats.mean_vy),
+                "yaw_rate": float(stats.mean_yaw_rate),
+                "max_roll": float(stats.max_abs_roll),
+                "max_pitch": float(stats.max_abs_pitch),
+                "reward": float(stats.reward_sum),
+                "success": bool(tasks.success(task, stats, creature)),
+            }
+            | tilt_profile(part["roll"], part["pitch"])
+        )
+    return rows
+
+
+def table_row(mode: str, episode: int, r: dict) -> str:
+    return (
+        f"| {mode} | {episode} | {r['sequence']} | {r['vx']:.3f} | {r['vy']:+.3f} | "
+        f"{r['yaw_rate']:+.3f} | {r['max_roll']:.2f} | {r['max_pitch']:.2f} | "
+        f"{r['share_over']:.1%} | {r['first_over']} | {r['p50']:.2f} / {r['p90']:.2f} | "
+        f"{r['reward']:.1f} | {r['success']} |"
+    )
+
+
+HEAD = (
+    "| policy | episode | seq. | vx (m/s) | vy | yaw rate (rad/s) | max abs roll | max abs pitch "
+    "| steps over 0.4 | first over | tilt p50 / p90 | return | success |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("workdir", type=pathlib.Path)
+    p.add_argument("--task", required=True, help="one of the run's tasks")
+    p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
+    p.add_argument("--episodes", type=int, default=4, help="reset keys 0..episodes-1")
+    args = p.parse_args(argv)
+
+    import jax
+
+    from hebijax import render
+
+    exp, state, host = render.restore_run(args.workdir)
+    cfg = render._read_config(args.workdir)
+    lanes = render.lanes_of_task(cfg, args.task)
+    if not lanes:
+        raise SystemExit(f"--task={args.task!r}: no lane of {args.workdir} learns it")
+    lane = lanes[0] if args.lane is None else args.lane
+    if lane not in lanes:
+        raise SystemExit(f"--lane={lane}: lanes learning {args.task!r} are {lanes}")
+    policy = render.lane_policy(state, lane)
+    seq = exp.env_fns.sequence_steps
+    print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
+    print(HEAD)
+    for mode in ("sampled", "mean"):
+        fn = episode_fn(exp, args.task, lane, sample=mode == "sampled")
+        for episode in range(args.episodes):
+            privileged, reward = jax.device_get(fn(policy, jax.random.key(episode)))
+            for r in sequence_rows(privileged, np.asarray(reward), args.task, cfg["creature"], seq):
+                print(table_row(mode, episode, r), flush=True)
+
+
+if __name__ == "__main__":
+    main()
