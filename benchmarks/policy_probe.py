@@ -39,8 +39,8 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     """Jitted fn(policy params, key) -> (privileged info {name: [T]}, reward [T] of `task`) for
     one episode (`env_fns.episode_steps` control steps) from `env_fns.reset`."""
     import jax
-    import jax.numpy as jnp
 
+    from hebijax import render
     from hebijax.sacx import agent
 
     k = exp.lane_tasks(lane).index(task)  # intention
@@ -54,9 +54,7 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
 
         def body(carry, step_key):
             env_state, obs = carry
-            mean, std = nets.policy_apply(params, obs)  # [K, A] each
-            noise = jax.random.normal(step_key, mean[k].shape) if sample else 0.0
-            action = jnp.clip(mean[k] + std[k] * noise, -1.0, 1.0)  # [A]
+            action = render.lane_action(nets, params, obs, k, step_key, sample)  # [A]
             env_state, obs, rewards, info = exp.env_fns.step(env_state, action)
             privileged = {n[len("privileged/") :]: v for n, v in info.items() if "privileged/" in n}
             return (env_state, obs), (privileged, rewards[channel])

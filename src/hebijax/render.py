@@ -204,6 +204,17 @@ def lane_policy(state, lane: int):
     return jax.tree.map(lambda x: x[lane], state.policy)
 
 
+def lane_action(nets, params, obs, k: int, step_key, sample: bool):
+    """Intention k's action [A]: clip(mu_k(obs), -1, 1), or with `sample` the behaviour policy's
+    clip(mu_k + sigma_k eps, -1, 1), eps ~ N(0, I) from `step_key`."""
+    import jax
+    import jax.numpy as jnp
+
+    mean, std = nets.policy_apply(params, obs)  # [K, A] each
+    noise = jax.random.normal(step_key, mean[k].shape) if sample else 0.0
+    return jnp.clip(mean[k] + std[k] * noise, -1.0, 1.0)
+
+
 def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
     """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
     task, geom_pos [T, G, 3] of the terrain after each step (the periodic pedestal field follows
@@ -212,7 +223,6 @@ def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
     with `sample` the behaviour policy a = clip(μ + σ ε, -1, 1), ε ~ N(0, I) drawn from `key`.
     `lane` picks the intention order (a task-per-lane run has one intention per lane)."""
     import jax
-    import jax.numpy as jnp
 
     from hebijax.sacx import agent
 
@@ -226,9 +236,7 @@ def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
 
         def body(carry, step_key):
             env_state, obs = carry
-            mean, std = nets.policy_apply(params, obs)  # [K, A] each
-            noise = jax.random.normal(step_key, mean[k].shape) if sample else 0.0
-            action = jnp.clip(mean[k] + std[k] * noise, -1.0, 1.0)  # [A]
+            action = lane_action(nets, params, obs, k, step_key, sample)  # [A]
             env_state, obs, rewards, _ = exp.env_fns.step(env_state, action)
             out = (env_state.data.qpos, rewards[channel], env_state.model_fields["geom_pos"])
             return (env_state, obs), out
