@@ -118,3 +118,40 @@ def test_episodes_cli_prints_each_lane_with_its_arm(tmp_path, capsys):
     assert out[1:] == ["lane 0 (base): [lift_foot_1] 12", "lane 1 (guard): [lift_foot_1] 12F"]
     with pytest.raises(SystemExit):
         evaluate.main(["--episodes", str(tmp_path / "missing")])
+
+
+@pytest.mark.parametrize(
+    ("record", "mode"),
+    [
+        # (episode, sequence, task, return of 400 steps, success, metric, max tilt)
+        ((1, 0, "walk_forward", 90.0, True, 0.15, 0.3), "passed"),
+        ((1, 0, "walk_forward", 90.0, False, 0.15, 0.55), "tilted"),  # fast, rolled past 0.4
+        ((1, 0, "walk_forward", 40.0, False, 0.04, 0.2), "short"),
+        ((1, 0, "walk_forward", 40.0, False, 0.04, 0.4001), "short_tilted"),
+        ((1, 0, "walk_forward", 90.0, False, 0.15, 1.01), "fell"),  # a fall whatever its speed
+        ((1, 0, "walk_forward", 90.0, False, 0.15, 1.0), "tilted"),  # 1.0 rad is not a fall
+        ((1, 0, "turn_left", 10.0, False, 0.01, None), "unrecorded"),
+        # StandUpright's criterion needs a mean reward of 0.5 per step: 160/400 = 0.4 misses
+        # it though the robot is still (metric 0.01 m/s), 240/400 = 0.6 meets it.
+        ((1, 0, "stand_upright", 160.0, False, 0.01, 0.5), "short_tilted"),
+        ((1, 0, "stand_upright", 240.0, False, 0.01, 0.5), "tilted"),
+        ((1, 0, "lift_foot_4", 300.0, False, 0.03, 0.45), "tilted"),
+    ],
+)
+def test_failure_mode_hand(record, mode):
+    assert evaluate.failure_mode(SequenceRecord(*record), sequence_steps=400) == mode
+
+
+def test_failure_counts_has_every_mode():
+    R = SequenceRecord
+    records = [R(e, 0, "walk_forward", 0.0, False, 0.0, 0.1) for e in range(1, 4)]
+    records.append(R(4, 0, "walk_forward", 0.0, False, 0.0, 1.5))
+    counts = evaluate.failure_counts(records, sequence_steps=400)
+    assert counts == {
+        "passed": 0,
+        "tilted": 0,
+        "short": 3,
+        "short_tilted": 0,
+        "fell": 1,
+        "unrecorded": 0,
+    }

@@ -11,7 +11,13 @@ def _fake_run(
 ):
     run_dir = root / name
     run_dir.mkdir()
-    config = {"creature": creature, "tasks": task, "family": family, **extra}
+    config = {
+        "creature": creature,
+        "tasks": task,
+        "family": family,
+        "env": {"sequence_steps": 400},
+        **extra,
+    }
     (run_dir / "config.json").write_text(json.dumps(config))
     lanes, lines = [], []
     for lane in range(2):
@@ -65,6 +71,14 @@ def test_a_cell_measured_by_two_runs_shows_both(tmp_path):
     text = report.table1([report.load_run(a), report.load_run(b)])
     assert "25 / <20 (1.25x); n.r. / <20" in text
     assert "one per run" in text
+
+
+def test_walk_velocity_of_every_run_that_measured_it(tmp_path):
+    a = _fake_run(tmp_path, "a", "daisy4", "walk_forward", reach_at=30)
+    b = _fake_run(tmp_path, "b", "daisy4", "walk_forward", reach_at=10_000)
+    text = report.table1([report.load_run(a), report.load_run(b)])
+    # both runs' final metric is 0.3 m/s; the paper's Daisy4 walks at 0.62
+    assert "| 25 / 160 (0.16x); n.r. / 160 | 0.30; 0.30 / 0.62 |" in text
 
 
 def test_not_reached_and_paper_upper_bound(tmp_path):
@@ -125,3 +139,43 @@ def test_arms_of_one_run_are_cells_of_their_own(tmp_path):
     # Dog StandUpright, paper 30: 25 / 30 = 0.83x, 15 / 30 = 0.50x
     assert "25 / 30 (0.83x) [base]; 15 / 30 (0.50x) [tr]" in text
     assert "stand_upright (arms: base, tr)" in text
+
+
+def test_failure_table_splits_the_success_test(tmp_path):
+    """One walk lane, 8 episodes: 1-4 level but slow, 5-6 fast but rolled past 0.4 rad, 7 fell,
+    8 passed. Four blocks of two episodes each."""
+    R = SequenceRecord
+    recs = [R(e, 0, "walk_forward", 40.0, False, 0.02, 0.2) for e in range(1, 5)]
+    recs += [R(e, 0, "walk_forward", 90.0, False, 0.15, 0.6) for e in (5, 6)]
+    recs += [R(7, 0, "walk_forward", 10.0, False, 0.05, 1.4)]
+    recs += [R(8, 0, "walk_forward", 95.0, True, 0.16, 0.3)]
+    run_dir = tmp_path / "w"
+    run_dir.mkdir()
+    config = {"creature": "daisy4", "tasks": "walk_forward", "env": {"sequence_steps": 400}}
+    (run_dir / "config.json").write_text(json.dumps(config))
+    evaluate.write_results(
+        run_dir / "results.json", [evaluate.lane_results(recs, ["walk_forward"])], {}
+    )
+    rows = [
+        {
+            "lane": 0,
+            "episode": r.episode,
+            "sequences": [
+                {
+                    "task": r.task,
+                    "reward": r.reward,
+                    "success": r.success,
+                    "metric": r.metric,
+                    "max_abs_roll_pitch": r.max_abs_roll_pitch,
+                }
+            ],
+        }
+        for r in recs
+    ]
+    (run_dir / "episodes.jsonl").write_text("\n".join(map(json.dumps, rows)) + "\n")
+    text = report.make_report([run_dir], tmp_path / "rep" / "report.md")
+    # columns: passed tilted short short_tilted fell unrecorded
+    assert "| w | walk_forward | 1-2 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
+    assert "| w | walk_forward | 3-4 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
+    assert "| w | walk_forward | 5-6 | 2 | 0 | 2 | 0 | 0 | 0 | 0 |" in text
+    assert "| w | walk_forward | 7-8 | 2 | 1 | 0 | 0 | 0 | 1 | 0 |" in text

@@ -197,6 +197,53 @@ def test_reach_target_uses_mean_reward():
     assert not passes("reach_target", sequence(), rewards=np.full(T, 0.4))
 
 
+@pytest.mark.parametrize(
+    ("task", "metric", "mean_reward", "expected"),
+    [
+        ("walk_forward", 0.1, 0.0, True),  # inclusive: >= 0.1 m/s
+        ("walk_forward", 0.0999, 0.9, False),
+        ("walk_left", 0.12, 0.0, True),  # the metric is already the speed along v̂
+        ("turn_right", 0.05, 0.0, True),
+        ("turn_left", 0.049, 0.0, False),
+        ("lift_foot_3", 0.01, 0.0, True),
+        ("lift_foot_1", 0.0099, 0.0, False),
+        ("stand_upright", 0.05, 0.5, True),  # |v| <= 0.05 and mean reward >= 0.5, inclusive
+        ("stand_upright", 0.051, 0.9, False),
+        ("stand_upright", 0.0, 0.49, False),
+        ("reach_target", 0.6, 0.6, True),
+        ("reach_target", 0.4, 0.4, False),
+    ],
+)
+def test_criterion_met_from_metric_and_mean_reward(task, metric, mean_reward, expected):
+    assert bool(tasks.criterion_met(tasks.parse_task(task), metric, mean_reward)) is expected
+
+
+@pytest.mark.parametrize(
+    ("task", "overrides", "metric"),
+    [
+        ("walk_backward", {"vx": -0.12, "vy": 0.3}, 0.12),
+        ("walk_right", {"vy": -0.07}, 0.07),
+        ("turn_right", {"yaw_rate": -0.06}, 0.06),
+        ("lift_foot_2", {"foot_height_2": 0.012}, 0.012),
+        ("stand_upright", {"vx": 0.03, "vy": 0.04}, 0.05),  # |v| = 0.05
+    ],
+)
+def test_task_metric_hand_values_and_success_agrees(task, overrides, metric):
+    stats = tasks.sequence_stats(sequence(**overrides), np.full(T, 0.9))
+    spec = tasks.parse_task(task)
+    assert float(tasks.task_metric(spec, stats)) == pytest.approx(metric, abs=1e-6)
+    level = passes(task, sequence(**overrides))
+    assert level is bool(tasks.criterion_met(spec, tasks.task_metric(spec, stats), 0.9))
+
+
+def test_parse_task_knows_every_name_without_a_creature():
+    assert tasks.parse_task("lift_foot_12") == tasks.TaskSpec("lift_foot_12", "lift", foot=12)
+    assert tasks.parse_task("turn_left") is tasks.TASKS["turn_left"]
+    for bad in ("lift_foot_0", "lift_foot_", "walk_up", 3):
+        with pytest.raises(ValueError, match="unknown task.*lift_foot_<i>"):
+            tasks.parse_task(bad)
+
+
 def test_evaluate_returns_pass_and_accumulated_reward():
     rewards = np.linspace(0.0, 1.0, T)  # sum = 400 · 0.5 = 200
     passed, total = tasks.evaluate("walk_forward", sequence(vx=0.12), rewards)

@@ -201,7 +201,7 @@ def apply_stand_reward_bound(
     bound = tasks.THRESHOLDS["stand_min_mean_reward"] * sequence_steps
     return [
         dataclasses.replace(r, success=r.success and r.reward >= bound)
-        if tasks.task_spec(r.task, 1).kind == "stand"
+        if tasks.parse_task(r.task).kind == "stand"
         else r
         for r in records
     ]
@@ -231,6 +231,47 @@ def rescore_run(workdir: pathlib.Path) -> dict:
 
 # A first sequence whose max |roll| or |pitch| exceeds this is marked a fall (rad).
 FALL_TILT = 1.0
+
+
+# Why a sequence did not pass, in the order the checks run (`failure_mode`).
+FAILURE_MODES = ("passed", "tilted", "short", "short_tilted", "fell", "unrecorded")
+FAILURE_MODE_HELP = {
+    "passed": "passed the success test",
+    "tilted": "task criterion met, but |roll| or |pitch| passed the 0.4 rad bound",
+    "short": "level throughout, task criterion missed",
+    "short_tilted": "task criterion missed and the 0.4 rad bound passed",
+    "fell": f"max tilt above {FALL_TILT} rad, whatever the criterion",
+    "unrecorded": "failed; no tilt in the record (written before it was kept)",
+}
+
+
+def failure_mode(r: SequenceRecord, sequence_steps: int, fall_tilt: float = FALL_TILT) -> str:
+    """One of `FAILURE_MODES` for a sequence: the success test split into its two parts, the
+    task criterion (`tasks.criterion_met` on the stored metric and mean reward, exact) and the
+    attitude bound, with falls apart."""
+    from hebijax import tasks
+
+    if r.success:
+        return "passed"
+    if r.max_abs_roll_pitch is None:
+        return "unrecorded"
+    if r.max_abs_roll_pitch > fall_tilt:
+        return "fell"
+    met = bool(tasks.criterion_met(tasks.parse_task(r.task), r.metric, r.reward / sequence_steps))
+    level = r.max_abs_roll_pitch <= tasks.THRESHOLDS["max_abs_roll_pitch"]
+    if level:
+        return "short"  # a met criterion on a level sequence would have passed
+    return "tilted" if met else "short_tilted"
+
+
+def failure_counts(
+    records: Sequence[SequenceRecord], sequence_steps: int, fall_tilt: float = FALL_TILT
+) -> dict[str, int]:
+    """How many of `records` fall in each of `FAILURE_MODES` (every mode present, 0 if none)."""
+    counts = dict.fromkeys(FAILURE_MODES, 0)
+    for r in records:
+        counts[failure_mode(r, sequence_steps, fall_tilt)] += 1
+    return counts
 
 
 def first_sequence_strip(records: Sequence[SequenceRecord], fall_tilt: float = FALL_TILT) -> str:

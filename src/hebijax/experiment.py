@@ -274,16 +274,7 @@ def build(cfg, built: dict) -> Experiment:
 
 def task_metric(task: str, stats: tasks.SequenceStats, n_feet: int) -> float:
     """The task's physical measure on one sequence (reported as e.g. the final walk velocity)."""
-    spec = tasks.task_spec(task, n_feet)
-    if spec.kind == "walk":
-        return float(spec.direction[0] * stats.mean_vx + spec.direction[1] * stats.mean_vy)
-    if spec.kind == "turn":
-        return float(spec.turn * stats.mean_yaw_rate)
-    if spec.kind == "lift":
-        return float(stats.mean_foot_height[spec.foot - 1])
-    if spec.kind == "stand":
-        return float(stats.mean_speed)
-    return float(stats.reward_sum) / max(stats.num_steps, 1)
+    return float(tasks.task_metric(tasks.task_spec(task, n_feet), stats))
 
 
 def sequence_records(

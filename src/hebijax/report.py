@@ -21,7 +21,7 @@ import pathlib
 import sys
 from collections.abc import Sequence
 
-from hebijax import paper
+from hebijax import evaluate, paper
 
 TABLE1_COLUMNS = ("stand_upright", "lift_foot_1", "turn_left", "walk_left", "walk_forward")
 
@@ -87,6 +87,10 @@ def cell(ours: float | None, reference: int | str | None) -> str:
     return text
 
 
+def _fmt_velocity(value: float | None) -> str:
+    return "—" if value is None else f"{value:.2f}"
+
+
 def _agg_task(run: Run, task: str) -> dict | None:
     return run.results["aggregate"]["tasks"].get(task)
 
@@ -128,13 +132,16 @@ def table1(runs: Sequence[Run]) -> str:
             cells = [x for r in single if r.creature == c for x in _arm_cells(r, task, ref)]
             repeated |= len(cells) > 1
             row.append("; ".join(cells) if cells else f"— / {ref or '—'}")
-        run = next(
-            (r for r in single if r.creature == c and "walk_forward" in r.single_task_cells), None
-        )
-        agg = _agg_task(run, "walk_forward") if run else None
-        vel = agg["final_metric"] if agg else None
-        ref_v = paper.TABLE1_WALK_FORWARD_VELOCITY.get(c)
-        row.append(f"{'—' if vel is None else f'{vel:.2f}'} / {ref_v if ref_v else '—'}")
+        ref_v = paper.TABLE1_WALK_FORWARD_VELOCITY.get(c) or "—"
+        # the final velocity of each run (and arm) that measured the walk cell, in cell order
+        vels = [
+            _fmt_velocity(agg["tasks"]["walk_forward"]["final_metric"])
+            for r in single
+            if r.creature == c and "walk_forward" in r.single_task_cells
+            for _, agg in arm_aggregates(r)
+            if agg["tasks"].get("walk_forward")
+        ]
+        row.append(f"{'; '.join(vels) if vels else '—'} / {ref_v}")
         lines.append("| " + " | ".join(row) + " |")
     if repeated:
         lines += [
@@ -255,6 +262,63 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
     return written
 
 
+def _cells(run: Run) -> list[tuple[str, str, list[int]]]:
+    """(task, arm, lanes) of every task a run measured, per arm ("" without arms)."""
+    meta = run.results.get("meta", {})
+    lane_tasks = meta.get("lane_tasks") or [list(run.tasks)] * len(run.results["lanes"])
+    lane_arms = meta.get("lane_arms") or [""] * len(lane_tasks)
+    cells: dict[tuple[str, str], list[int]] = {}
+    for lane, (names, arm) in enumerate(zip(lane_tasks, lane_arms, strict=True)):
+        for task in names:
+            cells.setdefault((task, arm or ""), []).append(lane)
+    return [(task, arm, lanes) for (task, arm), lanes in cells.items()]
+
+
+def failure_blocks(run: Run, task: str, lanes: Sequence[int], blocks: int = 4) -> list[dict]:
+    """`evaluate.failure_counts` of `task`'s first sequences on `lanes`, in `blocks` equal spans
+    of the run's episodes: [{"episodes": (first, last), mode: count, ...}, ...]."""
+    steps = run.config["env"]["sequence_steps"]
+    rows = [r for r in run.episodes if r["lane"] in set(lanes)]
+    records = [
+        rec
+        for lane in lanes
+        for rec in evaluate.first_sequences(evaluate.records_from_rows(rows, lane), task)
+    ]
+    last = max((r.episode for r in records), default=0)
+    edges = [round(i * last / blocks) for i in range(blocks + 1)]
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        span = [r for r in records if lo < r.episode <= hi]
+        if span:
+            out.append({"episodes": (lo + 1, hi)} | evaluate.failure_counts(span, steps))
+    return out
+
+
+def table_failures(runs: Sequence[Run]) -> str:
+    """Why first sequences did not pass, per run, task and arm, over quarters of the run."""
+    lines = [
+        "### Why first sequences fail (counts over the lanes of each cell)",
+        "",
+        "; ".join(f"{m}: {evaluate.FAILURE_MODE_HELP[m]}" for m in evaluate.FAILURE_MODES) + ".",
+        "",
+        "| run | task | episodes | sequences | " + " | ".join(evaluate.FAILURE_MODES) + " |",
+        "|---|---|---|---|" + "---|" * len(evaluate.FAILURE_MODES),
+    ]
+    n = 0
+    for r in runs:
+        if not r.episodes:
+            continue
+        for task, arm, lanes in _cells(r):
+            for b in failure_blocks(r, task, lanes):
+                total = sum(b[m] for m in evaluate.FAILURE_MODES)
+                counts = " | ".join(str(b[m]) for m in evaluate.FAILURE_MODES)
+                name = f"{task} [{arm}]" if arm else task
+                first, last = b["episodes"]
+                lines.append(f"| {r.path.name} | {name} | {first}-{last} | {total} | {counts} |")
+                n += 1
+    return "\n".join(lines) + "\n" if n else ""
+
+
 # Per-lane learner diagnostics to plot (agent.LEARNER_DIAGNOSTICS); keys a run lacks are skipped.
 DIAGNOSTIC_PANELS = (
     "mean_q",
@@ -329,6 +393,7 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     runs = [load_run(pathlib.Path(d)) for d in run_dirs]
     out.parent.mkdir(parents=True, exist_ok=True)
     sections = [table1(runs), table_multi(runs), table_reach(runs), table_terrain(runs)]
+    sections.append(table_failures(runs))
     text = [
         "# hebijax results beside the paper (Hafner et al. 2020)",
         "",

@@ -106,9 +106,18 @@ def task_spec(task: str, n_feet: int, creature_name: str | None = None) -> TaskS
     if task not in valid:
         who = f"creature {creature_name!r} with " if creature_name else ""
         raise ValueError(f"unknown task {task!r} for {who}n_feet={n_feet}; valid tasks: {valid}")
+    return parse_task(task)
+
+
+def parse_task(task: str) -> TaskSpec:
+    """The `TaskSpec` a task name denotes, on any creature (`task_spec` also checks that the
+    creature has it): a name of `TASKS` or `lift_foot_<i>`; ValueError otherwise."""
     if task in TASKS:
         return TASKS[task]
-    return TaskSpec(task, "lift", foot=int(_LIFT_RE.fullmatch(task).group(1)))
+    lift = _LIFT_RE.fullmatch(task) if isinstance(task, str) else None
+    if lift is None:
+        raise ValueError(f"unknown task {task!r}; valid tasks: {(*TASKS, 'lift_foot_<i>')}")
+    return TaskSpec(task, "lift", foot=int(lift.group(1)))
 
 
 def validate_tasks(
@@ -189,20 +198,40 @@ def sequence_stats(privileged_per_step: dict, rewards_t: jax.Array) -> SequenceS
     )
 
 
-def _criterion(spec: TaskSpec, stats: SequenceStats) -> jax.Array:
-    """The task-specific part of the success test (before the attitude bound)."""
+def task_metric(spec: TaskSpec, stats: SequenceStats) -> jax.Array:
+    """The task's physical measure on one sequence: mean speed along v̂ (walk, m/s), mean yaw
+    rate in the turn's direction (turn, rad/s), foot i's mean height (lift, m), mean |v_xy|
+    (stand, m/s) or the mean reward per step (reach)."""
+    if spec.kind == "walk":
+        return spec.direction[0] * stats.mean_vx + spec.direction[1] * stats.mean_vy
+    if spec.kind == "turn":
+        return spec.turn * stats.mean_yaw_rate
+    if spec.kind == "lift":
+        return stats.mean_foot_height[spec.foot - 1]
+    if spec.kind == "stand":
+        return stats.mean_speed
+    return stats.reward_sum / max(stats.num_steps, 1)
+
+
+def criterion_met(spec: TaskSpec, metric, mean_reward):
+    """The task-specific part of the success test (before the attitude bound), from the
+    sequence's `task_metric` and its mean intention reward per step. Traceable, and exact on
+    the host from a stored record's metric and return (`hebijax.evaluate.failure_mode`)."""
     th = THRESHOLDS
     if spec.kind == "walk":
-        along = spec.direction[0] * stats.mean_vx + spec.direction[1] * stats.mean_vy
-        return along >= th["walk_min_speed"]
+        return metric >= th["walk_min_speed"]
     if spec.kind == "turn":
-        return spec.turn * stats.mean_yaw_rate >= th["turn_min_yaw_rate"]
+        return metric >= th["turn_min_yaw_rate"]
     if spec.kind == "lift":
-        return stats.mean_foot_height[spec.foot - 1] >= th["lift_min_height"]
+        return metric >= th["lift_min_height"]
     if spec.kind == "stand":
-        earned = stats.reward_sum / max(stats.num_steps, 1) >= th["stand_min_mean_reward"]
-        return (stats.mean_speed <= th["stand_max_speed"]) & earned
-    return stats.reward_sum / max(stats.num_steps, 1) >= th["reach_min_mean_reward"]
+        return (metric <= th["stand_max_speed"]) & (mean_reward >= th["stand_min_mean_reward"])
+    return mean_reward >= th["reach_min_mean_reward"]
+
+
+def _criterion(spec: TaskSpec, stats: SequenceStats) -> jax.Array:
+    mean_reward = stats.reward_sum / max(stats.num_steps, 1)
+    return criterion_met(spec, task_metric(spec, stats), mean_reward)
 
 
 def success(task: str, stats: SequenceStats, creature_name: str | None = None) -> jax.Array:
