@@ -28,6 +28,11 @@ def paper_tables(runs: list[report.Run]) -> str:
     return "\n".join(p for p in parts if p) or "(no runs of a paper table family)"
 
 
+def failure_table(runs: list[report.Run]) -> str:
+    """Markdown: why each cell's first sequences failed, per quarter of its run."""
+    return report.table_failures(runs) or "(no per-sequence records in these runs)"
+
+
 def curves_figure(runs: list[report.Run]):
     """One matplotlib figure: first-sequence return per episode, a panel per (run, task)."""
     import matplotlib.pyplot as plt
