@@ -179,3 +179,34 @@ def test_failure_table_splits_the_success_test(tmp_path):
     assert "| w | walk_forward | 3-4 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
     assert "| w | walk_forward | 5-6 | 2 | 0 | 2 | 0 | 0 | 0 | 0 |" in text
     assert "| w | walk_forward | 7-8 | 2 | 1 | 0 | 0 | 0 | 1 | 0 |" in text
+
+
+def test_reward_terms_of_each_task_kind():
+    assert report.reward_terms_of("walk_left") == (
+        "torso_velocity_left",
+        "feet_swing_left",
+        "upright",
+        "rotation_gate",
+    )
+    assert report.reward_terms_of("lift_foot_3") == ("lift_3", "upright")
+    assert report.reward_terms_of("stand_upright") == ("upright", "still")
+    assert report.reward_terms_of("turn_right") == ("upright",)
+
+
+def test_robot_plot_reads_env_metrics(tmp_path):
+    import gzip
+
+    a = _fake_run(tmp_path, "a", "daisy4", "walk_forward")
+    rows = [
+        {"episodes": e, "lane0/env/saturation": 0.1 * e, "lane0/env/reward/upright": 0.5}
+        for e in (1, 2)
+    ]
+    rows[1]["lane0/learner/mean_q"] = 3.0  # a learner key is not a robot panel
+    with gzip.open(a / "metrics.jsonl.gz", "wt") as f:
+        f.write("\n".join(json.dumps(r) for r in rows) + "\n")
+    loaded = report.load_metrics(a)
+    assert report.diagnostic_series(loaded, "saturation", group="env") == {0: [(1, 0.1), (2, 0.2)]}
+    assert report.diagnostic_series(loaded, "mean_q", group="env") == {}
+    text = report.make_report([a], tmp_path / "rep" / "report.md")
+    assert "## Actuators and reward terms per chunk" in text
+    assert (tmp_path / "rep" / "daisy4_single_task_robot_a.png").is_file()

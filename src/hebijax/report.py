@@ -343,13 +343,15 @@ def load_metrics(path: pathlib.Path) -> list[dict]:
     return []
 
 
-def diagnostic_series(rows: list[dict], key: str) -> dict[int, list[tuple[int, float]]]:
-    """Per lane, (episodes done, value) of `lane{i}/learner/{key}` over the metrics rows."""
+def diagnostic_series(
+    rows: list[dict], key: str, group: str = "learner"
+) -> dict[int, list[tuple[int, float]]]:
+    """Per lane, (episodes done, value) of `lane{i}/{group}/{key}` over the metrics rows."""
     series: dict[int, list[tuple[int, float]]] = {}
     for row in rows:
         for name, value in row.items():
             lane, _, rest = name.partition("/")
-            if rest == f"learner/{key}" and lane.startswith("lane"):
+            if rest == f"{group}/{key}" and lane.startswith("lane"):
                 series.setdefault(int(lane[4:]), []).append((row["episodes"], value))
     return dict(sorted(series.items()))
 
@@ -384,6 +386,63 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
         axes_list[0].legend(fontsize=6, ncol=4)
     fig.tight_layout()
     path = out_dir / f"{run.creature}_{run.family}_diagnostics_{run.path.name}.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+# Actuator state per chunk (mean over its control steps), then the reward terms of each task.
+ENV_PANELS = ("saturation", "max_winding_temp")
+
+
+def reward_terms_of(task: str) -> tuple[str, ...]:
+    """The `rewards.reward_terms` keys (without "reward/") that make up `task`'s reward."""
+    from hebijax import tasks  # imports jax: only when plotting
+
+    spec = tasks.parse_task(task)
+    if spec.kind == "walk":
+        way = task.removeprefix("walk_")
+        return (f"torso_velocity_{way}", f"feet_swing_{way}", "upright", "rotation_gate")
+    if spec.kind == "lift":
+        return (f"lift_{spec.foot}", "upright")
+    return {"stand": ("upright", "still"), "turn": ("upright",), "reach": ("reach",)}[spec.kind]
+
+
+def plot_env_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
+    """One PNG of what the robot did per chunk, a line per lane: the share of saturated
+    actuators, the hottest winding (°C) and the reward terms of the run's tasks (mean per
+    control step over all the chunk's data, whatever intention ran), each term on the lanes
+    whose tasks use it."""
+    rows = load_metrics(run.path)
+    lanes_of: dict[str, set[int]] = {}  # reward term -> the lanes whose tasks use it
+    for task, _, lanes in _cells(run):
+        for term in reward_terms_of(task):
+            lanes_of.setdefault(f"reward/{term}", set()).update(lanes)
+    panels = [(k, diagnostic_series(rows, k, group="env")) for k in ENV_PANELS]
+    for key, lanes in lanes_of.items():
+        series = diagnostic_series(rows, key, group="env")
+        panels.append((key, {lane: pts for lane, pts in series.items() if lane in lanes}))
+    panels = [(k, s) for k, s in panels if s]
+    if not panels:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(6, 1.7 * len(panels)), sharex=True, squeeze=False
+    )
+    for ax, (key, series) in zip(axes[:, 0], panels, strict=True):
+        for lane, pts in series.items():  # a lane keeps its colour in every panel
+            ax.plot(*zip(*pts, strict=True), lw=1, color=f"C{lane % 10}", label=f"lane {lane}")
+        ax.set_ylabel(key.removeprefix("reward/"), fontsize=7)
+    axes[-1, 0].set_xlabel("episode")
+    axes[0, 0].set_title(f"{run.creature} {','.join(run.tasks)}: robot per chunk", fontsize=8)
+    if len(panels[0][1]) <= 12:
+        axes[0, 0].legend(fontsize=6, ncol=4)
+    fig.tight_layout()
+    path = out_dir / f"{run.creature}_{run.family}_robot_{run.path.name}.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -424,6 +483,10 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     if diagnostics:
         text += ["", "## Learner diagnostics", ""]
         text += [f"![{png.stem}]({png.name})" for png in diagnostics]
+    robot = [p for p in (plot_env_diagnostics(r, out.parent) for r in runs) if p]
+    if robot:
+        text += ["", "## Actuators and reward terms per chunk", ""]
+        text += [f"![{png.stem}]({png.name})" for png in robot]
     report = "\n".join(text) + "\n"
     out.write_text(report)
     return report
