@@ -155,3 +155,18 @@ def test_failure_counts_has_every_mode():
         "fell": 1,
         "unrecorded": 0,
     }
+
+
+def test_stand_reward_bound_rescoring_hand():
+    # 400-step sequences, bound 0.5 per step = 200: a stand that passed with 150 fails now, one
+    # with 250 still passes; other tasks (any lift foot, walk) keep their success.
+    R = SequenceRecord
+    records = [
+        R(1, 0, "stand_upright", 150.0, True, 0.01, 0.1),
+        R(2, 0, "stand_upright", 250.0, True, 0.01, 0.1),
+        R(3, 0, "stand_upright", 250.0, False, 0.2, 0.1),
+        R(4, 0, "lift_foot_3", 20.0, True, 0.02, 0.1),
+        R(5, 0, "walk_forward", 30.0, True, 0.12, 0.1),
+    ]
+    rescored = evaluate.apply_stand_reward_bound(records, sequence_steps=400)
+    assert [r.success for r in rescored] == [False, True, False, True, True]
