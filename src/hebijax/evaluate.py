@@ -247,7 +247,7 @@ FAILURE_MODE_HELP = {
 
 def failure_mode(r: SequenceRecord, sequence_steps: int, fall_tilt: float = FALL_TILT) -> str:
     """One of `FAILURE_MODES` for a sequence: the success test split into its two parts, the
-    task criterion (`tasks.criterion_met` on the stored metric and mean reward, exact) and the
+    task criterion (`tasks.criterion_met` on the stored metric and mean reward) and the
     attitude bound, with falls apart."""
     from hebijax import tasks
 

@@ -215,8 +215,9 @@ def task_metric(spec: TaskSpec, stats: SequenceStats) -> jax.Array:
 
 def criterion_met(spec: TaskSpec, metric, mean_reward):
     """The task-specific part of the success test (before the attitude bound), from the
-    sequence's `task_metric` and its mean intention reward per step. Traceable, and exact on
-    the host from a stored record's metric and return (`hebijax.evaluate.failure_mode`)."""
+    sequence's `task_metric` and its mean intention reward per step. Traceable; on the host it
+    gives the same answer from a stored record's metric and return, up to float32 rounding
+    exactly at a threshold (`hebijax.evaluate.failure_mode`)."""
     th = THRESHOLDS
     if spec.kind == "walk":
         return metric >= th["walk_min_speed"]
