@@ -6,7 +6,9 @@ a = clip(mu + sigma eps, -1, 1)) and as its mean (a = clip(mu, -1, 1)). Each 400
 scored by the protocol's own code (`tasks.sequence_stats`, `tasks.success`), and the tilt is
 looked at over time: how many steps exceed the 0.4 rad bound (|roll| or |pitch|), when the
 first excess comes, and the 50th/90th percentile of max(|roll|, |pitch|) per step. It tells a
-gait that passes but for a brief stumble from one that walks tilted throughout.
+gait that passes but for a brief stumble from one that walks tilted throughout. The last
+column is the mean per step of each of the task's reward terms (`report.reward_terms_of`):
+beside the true vx it shows what the reward's own velocity estimate paid.
 
 Usage:
     python benchmarks/policy_probe.py /tmp/runs/cpu_d4_walk --task walk_forward --episodes 4
@@ -36,8 +38,9 @@ def tilt_profile(roll: np.ndarray, pitch: np.ndarray, bound: float = TILT_BOUND)
 
 
 def episode_fn(exp, task: str, lane: int, sample: bool):
-    """Jitted fn(policy params, key) -> (privileged info {name: [T]}, reward [T] of `task`) for
-    one episode (`env_fns.episode_steps` control steps) from `env_fns.reset`."""
+    """Jitted fn(policy params, key) -> (privileged info {name: [T]}, reward [T] of `task`,
+    reward terms {name: [T]} of `rewards.reward_terms`) for one episode
+    (`env_fns.episode_steps` control steps) from `env_fns.reset`."""
     import jax
 
     from hebijax import render
@@ -57,7 +60,8 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
             action = render.lane_action(nets, params, obs, k, step_key, sample)  # [A]
             env_state, obs, rewards, info = exp.env_fns.step(env_state, action)
             privileged = {n[len("privileged/") :]: v for n, v in info.items() if "privileged/" in n}
-            return (env_state, obs), (privileged, rewards[channel])
+            terms = {n[len("reward/") :]: v for n, v in info.items() if n.startswith("reward/")}
+            return (env_state, obs), (privileged, rewards[channel], terms)
 
         _, out = jax.lax.scan(body, (env_state, obs), jax.random.split(noise_key, steps))
         return out
@@ -65,14 +69,23 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     return jax.jit(run)
 
 
-def sequence_rows(privileged: dict, reward: np.ndarray, task: str, creature: str, seq: int):
-    """Per-sequence dicts (protocol stats, success and the tilt profile) of one episode."""
-    from hebijax import tasks
+def term_means(terms: dict, names, start: int, stop: int) -> dict[str, float]:
+    """Mean over steps [start, stop) of each reward term in `names` ([T] arrays in `terms`)."""
+    return {n: float(np.mean(np.asarray(terms[n])[start:stop])) for n in names}
+
+
+def sequence_rows(
+    privileged: dict, reward: np.ndarray, task: str, creature: str, seq: int, terms=None
+):
+    """Per-sequence dicts (protocol stats, success, the tilt profile and, given `terms`, the
+    mean of each reward term of `task`: what the reward's own estimates paid) of one episode."""
+    from hebijax import report, tasks
 
     rows = []
     for s in range(0, len(reward) - seq + 1, seq):
         part = {n: np.asarray(v[s : s + seq]) for n, v in privileged.items()}
         stats = tasks.sequence_stats(part, reward[s : s + seq])
+        paid = term_means(terms, report.reward_terms_of(task), s, s + seq) if terms else {}
         rows.append(
             {
                 "sequence": s // seq + 1,
@@ -83,6 +96,7 @@ def sequence_rows(privileged: dict, reward: np.ndarray, task: str, creature: str
                 "max_pitch": float(stats.max_abs_pitch),
                 "reward": float(stats.reward_sum),
                 "success": bool(tasks.success(task, stats, creature)),
+                "terms": paid,
             }
             | tilt_profile(part["roll"], part["pitch"])
         )
@@ -94,14 +108,17 @@ def table_row(mode: str, episode: int, r: dict) -> str:
         f"| {mode} | {episode} | {r['sequence']} | {r['vx']:.3f} | {r['vy']:+.3f} | "
         f"{r['yaw_rate']:+.3f} | {r['max_roll']:.2f} | {r['max_pitch']:.2f} | "
         f"{r['share_over']:.1%} | {r['first_over']} | {r['p50']:.2f} / {r['p90']:.2f} | "
-        f"{r['reward']:.1f} | {r['success']} |"
+        f"{r['reward']:.1f} | {r['success']} | "
+        + ", ".join(f"{n} {v:+.3f}" for n, v in r.get("terms", {}).items())
+        + " |"
     )
 
 
 HEAD = (
     "| policy | episode | seq. | vx (m/s) | vy | yaw rate (rad/s) | max abs roll | max abs pitch "
-    "| steps over 0.4 | first over | tilt p50 / p90 | return | success |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    "| steps over 0.4 | first over | tilt p50 / p90 | return | success | reward terms, mean "
+    "per step |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -132,8 +149,11 @@ def main(argv=None) -> None:
     for mode in ("sampled", "mean"):
         fn = episode_fn(exp, args.task, lane, sample=mode == "sampled")
         for episode in range(args.episodes):
-            privileged, reward = jax.device_get(fn(policy, jax.random.key(episode)))
-            for r in sequence_rows(privileged, np.asarray(reward), args.task, cfg["creature"], seq):
+            privileged, reward, terms = jax.device_get(fn(policy, jax.random.key(episode)))
+            rows = sequence_rows(
+                privileged, np.asarray(reward), args.task, cfg["creature"], seq, terms
+            )
+            for r in rows:
                 print(table_row(mode, episode, r), flush=True)
 
 

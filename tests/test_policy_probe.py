@@ -27,3 +27,32 @@ def test_tilt_profile_counts_steps_over_the_bound_in_either_axis():
 def test_tilt_profile_of_a_level_sequence_has_no_excess():
     out = probe.tilt_profile(np.full(5, 0.4), np.zeros(5))  # at the bound is not over it
     assert out["share_over"] == 0.0 and out["first_over"] == -1
+
+
+def test_term_means_over_one_sequence():
+    terms = {"upright": np.array([1.0, 0.5, 0.0, 0.25]), "still": np.array([-0.1, -0.3, 0, 0])}
+    assert probe.term_means(terms, ("upright", "still"), 0, 2) == {
+        "upright": pytest.approx(0.75),
+        "still": pytest.approx(-0.2),
+    }
+    assert probe.term_means(terms, ("upright",), 2, 4) == {"upright": pytest.approx(0.125)}
+
+
+def test_sequence_rows_pay_the_walk_terms_per_sequence():
+    # Two 2-step sequences; the walk reward's terms are averaged per sequence.
+    T = 4
+    privileged = {k: np.zeros(T) for k in ("vx", "vy", "yaw_rate", "roll", "pitch")}
+    privileged["vx"] = np.array([0.0, 0.0, 0.2, 0.2])
+    names = ("torso_velocity_forward", "feet_swing_forward", "upright", "rotation_gate")
+    terms = {n: np.zeros(T) for n in names}
+    terms["torso_velocity_forward"] = np.array([0.04, 0.02, 0.1, 0.3])
+    rows = probe.sequence_rows(privileged, np.ones(T), "walk_forward", "daisy4", 2, terms)
+    assert [r["vx"] for r in rows] == pytest.approx([0.0, 0.2])
+    assert rows[0]["terms"]["torso_velocity_forward"] == pytest.approx(0.03)  # paid, not moving
+    assert rows[1]["terms"]["torso_velocity_forward"] == pytest.approx(0.2)
+    assert list(rows[0]["terms"]) == list(names)
+    line = probe.table_row("sampled", 0, rows[0])
+    assert line.endswith(
+        "torso_velocity_forward +0.030, feet_swing_forward +0.000, "
+        "upright +0.000, rotation_gate +0.000 |"
+    )
