@@ -1,0 +1,41 @@
+"""benchmarks/stance_probe.py: the estimate recovered from the gated term, and the per-sequence
+split of its bias, by hand."""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+import pytest
+
+_PATH = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "stance_probe.py"
+_SPEC = importlib.util.spec_from_file_location("stance_probe", _PATH)
+probe = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(probe)
+
+
+def test_estimate_from_gated_term():
+    # r = min(k v, v): v = 0.1 with k = 0.5 logs 0.05; v = -0.1 logs -0.1 (the gate keeps it);
+    # k = 0 logs 0 whatever v > 0 (left as 0).
+    term = np.array([0.05, -0.1, 0.0, 0.08])
+    gate = np.array([0.5, 0.5, 0.0, 1.0])
+    np.testing.assert_allclose(probe.estimate_from_terms(term, gate), [0.1, -0.1, 0.0, 0.08])
+
+
+def test_stance_summary_splits_the_bias():
+    # 4 steps. Foot a: 0, 0, 1, 1 (one switch at step 2); truly lowest: 0, 1, 1, 1.
+    a_est = np.array([0, 0, 1, 1])
+    a_true = np.array([0, 1, 1, 1])
+    est = np.array([0.10, 0.06, 0.20, 0.02])
+    true = np.array([0.0, 0.0, 0.0, 0.0])
+    foot_v = np.array([-0.1, -0.06, -0.2, -0.02])  # est - true = -foot_v exactly
+    h_mm = np.array([1.0, 8.0, 2.0, 3.0])  # step 1: foot a is up (8 mm > 5 mm)
+    m = probe.stance_summary(a_est, a_true, est, true, foot_v, h_mm)
+    assert m["est_v"] == pytest.approx(0.095)
+    assert m["bias"] == pytest.approx(0.095)
+    assert m["minus_foot_v"] == pytest.approx(0.095)
+    assert m["share_not_lowest"] == pytest.approx(0.25)  # step 1
+    assert m["share_switch"] == pytest.approx(0.25)  # step 2
+    assert m["share_down"] == pytest.approx(0.75)
+    assert m["bias_down_steady"] == pytest.approx(0.06)  # steps 0 and 3: (0.10 + 0.02) / 2
+    assert m["bias_switch"] == pytest.approx(0.20)
+    assert m["bias_up"] == pytest.approx(0.06)
