@@ -134,15 +134,11 @@ def main(argv=None) -> None:
 
     from hebijax import render
 
-    exp, state, host = render.restore_run(args.workdir)
-    cfg = render._read_config(args.workdir)
-    lanes = render.lanes_of_task(cfg, args.task)
-    if not lanes:
-        raise SystemExit(f"--task={args.task!r}: no lane of {args.workdir} learns it")
-    lane = lanes[0] if args.lane is None else args.lane
-    if lane not in lanes:
-        raise SystemExit(f"--lane={lane}: lanes learning {args.task!r} are {lanes}")
-    policy = render.lane_policy(state, lane)
+    try:
+        exp, policy, host, lane = render.restore_lane(args.workdir, args.task, args.lane)
+    except render.RenderError as err:
+        raise SystemExit(f"policy_probe: {err}") from None
+    creature = render._read_config(args.workdir)["creature"]
     seq = exp.env_fns.sequence_steps
     print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
     print(HEAD)
@@ -150,9 +146,7 @@ def main(argv=None) -> None:
         fn = episode_fn(exp, args.task, lane, sample=mode == "sampled")
         for episode in range(args.episodes):
             privileged, reward, terms = jax.device_get(fn(policy, jax.random.key(episode)))
-            rows = sequence_rows(
-                privileged, np.asarray(reward), args.task, cfg["creature"], seq, terms
-            )
+            rows = sequence_rows(privileged, np.asarray(reward), args.task, creature, seq, terms)
             for r in rows:
                 print(table_row(mode, episode, r), flush=True)
 

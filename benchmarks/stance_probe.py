@@ -141,13 +141,10 @@ def main(argv=None) -> None:
 
     from hebijax import render
 
-    exp, state, host = render.restore_run(args.workdir)
-    cfg = render._read_config(args.workdir)
-    lanes = render.lanes_of_task(cfg, args.task)
-    if not lanes:
-        raise SystemExit(f"--task={args.task!r}: no lane of {args.workdir} learns it")
-    lane = lanes[0] if args.lane is None else args.lane
-    policy = render.lane_policy(state, lane)
+    try:
+        exp, policy, host, lane = render.restore_lane(args.workdir, args.task, args.lane)
+    except render.RenderError as err:
+        raise SystemExit(f"stance_probe: {err}") from None
     seq = exp.env_fns.sequence_steps
     print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
     print(

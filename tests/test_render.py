@@ -188,6 +188,11 @@ def test_cli_errors_are_one_line(tiny_run, tmp_path, capsys):
         render.render_policy(no_ckpt, TASK, tmp_path / "x.mp4")
     with pytest.raises(render.RenderError, match="holds no checkpoint"):
         render.restore_run(no_ckpt)
+    # the probes' entry point checks the task and lane before it builds anything
+    with pytest.raises(render.RenderError, match="not a task of the run"):
+        render.restore_lane(no_ckpt, "walk_forward")
+    with pytest.raises(render.RenderError, match=r"learn 'stand_upright' are \[0, 1\]"):
+        render.restore_lane(no_ckpt, TASK, lane=2)
     assert render.main(["--workdir", str(tmp_path), "--task", TASK, "--out", "x.mp4"]) == 2
     assert "no config.json" in _one_line_error(capsys)
     other = tmp_path / "other_version"
@@ -228,3 +233,14 @@ def test_lanes_of_task_for_shared_and_per_lane_runs():
     assert render.lanes_of_task(per_lane, "stand_upright") == [0, 1]
     assert render.lanes_of_task(per_lane, "walk_forward") == [2, 3]
     assert render.lanes_of_task(per_lane, "turn_left") == []
+
+
+def test_restore_lane_is_that_lane_of_the_restored_state(tiny_run):
+    exp, policy, host, lane = render.restore_lane(tiny_run, TASK, lane=1)
+    _, state, host_all = render.restore_run(tiny_run)
+    assert lane == 1 and host == host_all
+    for got, want in zip(
+        jax.tree.leaves(policy), jax.tree.leaves(render.lane_policy(state, 1)), strict=True
+    ):
+        np.testing.assert_array_equal(got, want)
+    assert exp.lane_tasks(lane) == (TASK,)

@@ -148,6 +148,15 @@ def _check_request(
     for name, value in zip(("width", "height"), size, strict=True):
         if not (isinstance(value, int) and value >= 16 and value % 2 == 0):
             raise RenderError(f"--{name}={value!r}: must be an even integer >= 16 (H.264)")
+    lane = _check_lane(workdir, cfg, task, lane)
+    if steps is not None and (not isinstance(steps, int) or steps < 1):
+        raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
+    _check_checkpoint(workdir)
+    return lane
+
+
+def _check_lane(workdir: pathlib.Path, cfg: dict, task: str, lane: int | None) -> int:
+    """`lane` (None: the first that learns `task`) if it learns `task`, a task of the run."""
     tasks = tuple(t.strip() for t in cfg["tasks"].split(",") if t.strip())
     if task not in tasks:
         raise RenderError(
@@ -158,10 +167,17 @@ def _check_request(
         lane = lanes[0]
     if lane not in lanes:
         raise RenderError(f"--lane={lane}: the lanes of the run that learn {task!r} are {lanes}")
-    if steps is not None and (not isinstance(steps, int) or steps < 1):
-        raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
-    _check_checkpoint(workdir)
     return lane
+
+
+def restore_lane(workdir: pathlib.Path, task: str, lane: int | None = None):
+    """(Experiment, lane's policy parameters, host counters, lane) of a run's latest checkpoint,
+    for the probes: `lane` (None: the first that learns `task`) must learn `task`; RenderError
+    naming the run's tasks or lanes otherwise, before anything is built."""
+    workdir = pathlib.Path(workdir)
+    lane = _check_lane(workdir, _read_config(workdir), task, lane)
+    exp, state, host = restore_run(workdir)
+    return exp, lane_policy(state, lane), host, lane
 
 
 def _check_checkpoint(workdir: pathlib.Path) -> None:
