@@ -6,6 +6,15 @@ from hebijax import evaluate, report
 from hebijax.evaluate import SequenceRecord
 
 
+def _episode_row(lane: int, r: SequenceRecord) -> dict:
+    """One episodes.jsonl row (as hebijax.train writes it) holding record `r` as its first
+    sequence; the tilt only where the record has one (older runs kept none)."""
+    seq = {"task": r.task, "reward": r.reward, "success": r.success, "metric": r.metric}
+    if r.max_abs_roll_pitch is not None:
+        seq["max_abs_roll_pitch"] = r.max_abs_roll_pitch
+    return {"lane": lane, "episode": r.episode, "sequences": [seq]}
+
+
 def _fake_run(
     root, name, creature, task, family="single_task", reach_at=30, lane_arms=None, **extra
 ):
@@ -27,23 +36,7 @@ def _fake_run(
             for e in range(1, 61)
         ]
         lanes.append(evaluate.lane_results(recs, [task]))
-        lines += [
-            json.dumps(
-                {
-                    "lane": lane,
-                    "episode": r.episode,
-                    "sequences": [
-                        {
-                            "task": r.task,
-                            "reward": r.reward,
-                            "success": r.success,
-                            "metric": r.metric,
-                        }
-                    ],
-                }
-            )
-            for r in recs
-        ]
+        lines += [json.dumps(_episode_row(lane, r)) for r in recs]
     meta = {"creature": creature} | ({"lane_arms": lane_arms} if lane_arms else {})
     evaluate.write_results(run_dir / "results.json", lanes, meta)
     (run_dir / "episodes.jsonl").write_text("\n".join(lines) + "\n")
@@ -156,23 +149,8 @@ def test_failure_table_splits_the_success_test(tmp_path):
     evaluate.write_results(
         run_dir / "results.json", [evaluate.lane_results(recs, ["walk_forward"])], {}
     )
-    rows = [
-        {
-            "lane": 0,
-            "episode": r.episode,
-            "sequences": [
-                {
-                    "task": r.task,
-                    "reward": r.reward,
-                    "success": r.success,
-                    "metric": r.metric,
-                    "max_abs_roll_pitch": r.max_abs_roll_pitch,
-                }
-            ],
-        }
-        for r in recs
-    ]
-    (run_dir / "episodes.jsonl").write_text("\n".join(map(json.dumps, rows)) + "\n")
+    rows = [json.dumps(_episode_row(0, r)) for r in recs]
+    (run_dir / "episodes.jsonl").write_text("\n".join(rows) + "\n")
     text = report.make_report([run_dir], tmp_path / "rep" / "report.md")
     # columns: passed tilted short short_tilted fell unrecorded
     assert "| w | walk_forward | 1-2 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |" in text

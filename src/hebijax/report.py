@@ -356,6 +356,19 @@ def diagnostic_series(
     return dict(sorted(series.items()))
 
 
+def _panel_figure(num_panels: int, panel_height: float):
+    """(pyplot, figure, axes [num_panels, 1]) of stacked panels sharing the episode axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(
+        num_panels, 1, figsize=(6, panel_height * num_panels), sharex=True, squeeze=False
+    )
+    return plt, fig, axes
+
+
 def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
     """One PNG of the learner diagnostics over episodes, a panel per key, a line per lane."""
     rows = load_metrics(run.path)
@@ -363,14 +376,7 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
     panels = [(k, s) for k, s in panels if s]
     if not panels:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(
-        len(panels), 1, figsize=(6, 1.9 * len(panels)), sharex=True, squeeze=False
-    )
+    plt, fig, axes = _panel_figure(len(panels), 1.9)
     axes_list = list(axes[:, 0])
     lane_arms = run.results.get("meta", {}).get("lane_arms") or []
     arm = lambda lane: f" ({lane_arms[lane]})" if lane < len(lane_arms) and lane_arms[lane] else ""
@@ -425,14 +431,7 @@ def plot_env_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None
     panels = [(k, s) for k, s in panels if s]
     if not panels:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(
-        len(panels), 1, figsize=(6, 1.7 * len(panels)), sharex=True, squeeze=False
-    )
+    plt, fig, axes = _panel_figure(len(panels), 1.7)
     for ax, (key, series) in zip(axes[:, 0], panels, strict=True):
         for lane, pts in series.items():  # a lane keeps its colour in every panel
             ax.plot(*zip(*pts, strict=True), lw=1, color=f"C{lane % 10}", label=f"lane {lane}")
