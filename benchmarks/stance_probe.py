@@ -9,7 +9,9 @@ records per control step: the foot a the estimate uses, the truly lowest foot in
 the estimate (recovered from the logged reward term and rotation gate), the true torso speed
 along v̂, and foot a's world velocity along the heading and height above its lowest point in
 the episode. Per sequence it prints how much of the estimate foot a's motion explains, and
-whether that foot was down, lifted or switching.
+whether that foot was down, lifted or switching. It also reads the same forward kinematics with
+`env.stand_foot="lowest_over_step"` (the foot lowest throughout the step, rewards.py) and prints
+what that reading would pay, on all steps and on the switch steps.
 
 Usage:
     python benchmarks/stance_probe.py /tmp/runs/cpu_d4_walk_s1 --task walk_forward
@@ -40,12 +42,13 @@ def stance_summary(
     true_v: np.ndarray,
     foot_v: np.ndarray,
     foot_h_mm: np.ndarray,
+    over_step_v: np.ndarray,
     down_mm: float = DOWN_MM,
 ) -> dict:
     """Per-sequence summary of [T] series: a_est / a_true foot indices, the estimate and the
     true torso speed along v̂ (m/s), foot a's world velocity along the heading (m/s) and its
-    height above its episode minimum (mm). est - true ≈ -foot_v (the estimate's premise: foot a
-    does not move in the world)."""
+    height above its episode minimum (mm), and the "lowest_over_step" reading's estimate (m/s).
+    est - true ≈ -foot_v (the estimate's premise: foot a does not move in the world)."""
     switched = np.r_[False, a_est[1:] != a_est[:-1]]
     down = foot_h_mm <= down_mm
 
@@ -65,6 +68,9 @@ def stance_summary(
         "bias_down_steady": mean(est_v - true_v, down & ~switched),
         "bias_switch": mean(est_v - true_v, switched),
         "bias_up": mean(est_v - true_v, ~down),
+        "over_step_v": mean(over_step_v),
+        "over_step_bias": mean(over_step_v - true_v),
+        "over_step_bias_switch": mean(over_step_v - true_v, switched),
     }
 
 
@@ -73,7 +79,7 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     import jax
     import jax.numpy as jnp
 
-    from hebijax import render, sensors, tasks
+    from hebijax import render, rewards, sensors, tasks
     from hebijax.sacx import agent
 
     spec = tasks.parse_task(task)
@@ -91,6 +97,11 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     def world_feet(data):
         return data.site_xpos[feet_ids]  # [n, j, 3]
 
+    def over_step_estimate(fk, fk_prev):  # v̂ · v_xy read with the "lowest_over_step" foot
+        zero = jnp.zeros(())
+        p = rewards.Proprio(zero, zero, jnp.zeros(3), fk, fk_prev, jnp.asarray(dt), jnp.zeros(2))
+        return jnp.dot(v_hat, rewards.torso_velocity_xy(p.replace(stand_foot="lowest_over_step")))
+
     def run(params, key):
         reset_key, noise_key = jax.random.split(key)
         env_state, obs = exp.env_fns.reset(reset_key)
@@ -98,6 +109,7 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
         def body(carry, step_key):
             env_state, obs, prev_world = carry
             action = render.lane_action(nets, params, obs, k, step_key, sample)
+            fk_prev = env_state.feet_prev  # [n, j, 3] F_H feet at t - dt
             env_state, obs, _, info = exp.env_fns.step(env_state, action)
             fk = env_state.feet_prev  # [n, j, 3] F_H feet of this step (the estimate's input)
             a_est = jnp.argmin(fk[..., 2].min(axis=1))
@@ -119,6 +131,7 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
                 "foot_v": jnp.dot(heading, foot_vel),
                 "foot_z": world[a_est, j, 2],
                 "feet_z": world[..., 2].min(axis=1),  # [n]
+                "over_step_v": over_step_estimate(fk, fk_prev),
             }
             return (env_state, obs, world), out
 
@@ -149,8 +162,9 @@ def main(argv=None) -> None:
     print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
     print(
         "| policy | ep. | seq. | est. v | true v | bias | -foot a world v | a not lowest "
-        "| a switches | a down | bias: down, steady | bias: switch steps | bias: a up |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| a switches | a down | bias: down, steady | bias: switch steps | bias: a up "
+        "| over-step est. v | over-step bias | over-step bias: switch steps |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     for mode in ("sampled", "mean"):
         fn = episode_fn(exp, args.task, lane, sample=mode == "sampled")
@@ -166,14 +180,21 @@ def main(argv=None) -> None:
             for s in range(0, len(est) - seq + 1, seq):
                 w = slice(s, s + seq)
                 m = stance_summary(
-                    a[w], o["a_true"][w], est[w], o["true_v"][w], o["foot_v"][w], h_mm[w]
+                    a[w],
+                    o["a_true"][w],
+                    est[w],
+                    o["true_v"][w],
+                    o["foot_v"][w],
+                    h_mm[w],
+                    o["over_step_v"][w],
                 )
                 print(
                     f"| {mode} | {episode} | {s // seq + 1} | {m['est_v']:.3f} | {m['true_v']:.3f} "
                     f"| {m['bias']:+.3f} | {m['minus_foot_v']:+.3f} | {m['share_not_lowest']:.0%} "
                     f"| {m['share_switch']:.0%} | {m['share_down']:.0%} "
                     f"| {m['bias_down_steady']:+.3f} | {m['bias_switch']:+.3f} "
-                    f"| {m['bias_up']:+.3f} |",
+                    f"| {m['bias_up']:+.3f} | {m['over_step_v']:.3f} "
+                    f"| {m['over_step_bias']:+.3f} | {m['over_step_bias_switch']:+.3f} |",
                     flush=True,
                 )
 

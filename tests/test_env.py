@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from mujoco import mjx
 
-from hebijax import creatures, env, sensors
+from hebijax import creatures, env, rewards, sensors
 
 # Paper appendix, Table "Basic creatures" (h = 2); skaters: same observations as their biped.
 PAPER = {
@@ -209,6 +209,25 @@ def test_config_validation():
         env.reset(cr, env.EnvConfig(n_substeps=5), jax.random.key(0))
     with pytest.raises(ValueError, match="pedestals"):
         env.reset(cr, env.EnvConfig(h_max=0.04), jax.random.key(0))
+
+
+def test_stand_foot_reading_reaches_proprio_and_differs_only_on_switch_steps():
+    cr = creature("daisy4")
+    cfg = env.EnvConfig(stand_foot="lowest_over_step")
+    _, _, proprio = jax.eval_shape(functools.partial(env.reset, cr, cfg), jax.random.key(0))
+    assert proprio.stand_foot == "lowest_over_step"
+    with pytest.raises(ValueError, match=r"stand_foot = 'x'; allowed: lowest_at_t, lowest_over"):
+        env.EnvConfig(stand_foot="x")
+    # the random-action rollout's Proprio [B, T] read both ways
+    p = rollout("daisy4")[3]
+    assert p.stand_foot == "lowest_at_t"
+    v = jax.vmap(jax.vmap(rewards.torso_velocity_xy))
+    paper, over_step = np.asarray(v(p)), np.asarray(v(p.replace(stand_foot="lowest_over_step")))
+    f_t, f_tm1 = jax.vmap(jax.vmap(rewards.foot_points))(p)  # [B, T, n, 3] each
+    switch = np.asarray(f_t[..., 2].argmin(-1) != f_tm1[..., 2].argmin(-1))  # [B, T]
+    assert 0 < switch.mean() < 0.5
+    np.testing.assert_array_equal(paper[~switch], over_step[~switch])
+    assert np.abs(paper - over_step)[switch].max() > 1e-3
 
 
 def test_reset_resamples_pedestals_target_and_randomisation():

@@ -124,6 +124,43 @@ def test_walk_forward_hand_value():
     assert float(R.task_reward("walk_right", p)) == pytest.approx(0.1, abs=1e-5)
 
 
+def switch_step_proprio(stand_foot="lowest_at_t"):
+    """A stand-foot switch step: foot 1 (the stand foot at t - dt) lifts 5 mm while it slides
+    back 2.5 mm; foot 2 lands 15 mm lower, still moving back 5 mm; feet 3, 4 stay put."""
+    prev = level_feet(4, z=-0.28)
+    prev[0, 0, 2], prev[1, 0, 2] = -0.300, -0.285
+    feet = prev.copy()
+    feet[0, 0] += (-0.0025, 0.0, 0.005)  # foot 1: -0.300 -> -0.295, δf_x = -0.1 m/s
+    feet[1, 0] += (-0.0050, 0.0, -0.015)  # foot 2: -0.285 -> -0.300, δf_x = -0.2 m/s
+    return make_proprio(feet, prev).replace(stand_foot=stand_foot)
+
+
+def test_stand_foot_readings_on_a_switch_step():
+    # lowest_at_t (the paper): a = foot 2 (-0.300 at t), δT = -δf_2 = (0.2, 0)
+    p = switch_step_proprio()
+    np.testing.assert_allclose(R.torso_velocity_xy(p), [0.2, 0.0], atol=1e-5)
+    # lowest_over_step: max heights foot 1 -0.295, foot 2 -0.285, feet 3, 4 -0.28 -> foot 1,
+    # δT = -δf_1 = (0.1, 0)
+    q = switch_step_proprio("lowest_over_step")
+    np.testing.assert_allclose(R.torso_velocity_xy(q), [0.1, 0.0], atol=1e-5)
+    # r_feet uses the same foot: v_swing_i = δf_i - δf_1 = (0, -0.1, 0.1, 0.1), mean 0.025
+    assert float(R.feet_swing(q, (1.0, 0.0))) == pytest.approx(0.025, abs=1e-5)
+    # walk = 0.1 + 0.5·0.025 + 0.1·1 = 0.2125; the paper's reading: v_swing_i = δf_i + 0.2 =
+    # (0.1, 0, 0.2, 0.2), mean 0.125, so 0.2 + 0.5·0.125 + 0.1 = 0.3625
+    assert float(R.task_reward("walk_forward", q)) == pytest.approx(0.2125, abs=1e-5)
+    assert float(R.task_reward("walk_forward", p)) == pytest.approx(0.3625, abs=1e-5)
+    # r_lift keeps the paper's a (foot 2 at -0.300): foot 1 is 5 mm up, 0.005 / 0.05 = 0.1
+    assert float(R.lift(q, 1)) == pytest.approx(0.1, abs=1e-4)
+
+
+@pytest.mark.parametrize("task", ["stand_upright", "walk_forward", "walk_left", "lift_foot_2"])
+def test_stand_foot_readings_agree_without_a_switch(task):
+    p = walking_proprio()
+    p = p.replace(feet_prev=p.feet_prev.at[0, 1, 2].set(-0.295))  # foot 1 lowest at t - dt too
+    q = p.replace(stand_foot="lowest_over_step")
+    assert float(R.task_reward(task, q)) == pytest.approx(float(R.task_reward(task, p)), abs=1e-6)
+
+
 def test_walk_forward_gated_by_rotation():
     p = walking_proprio().replace(gyro=jnp.asarray([0.0, 0.0, 0.5], jnp.float32))
     # k = 0.05: 0.05·0.2 + 0.5·(0.05·0.1) + 0.1·1 = 0.01 + 0.0025 + 0.1 = 0.1125
@@ -340,6 +377,8 @@ def test_bad_inputs():
         R.task_rewards((), p)
     with pytest.raises(ValueError, match="h_lift must be > 0"):
         R.task_reward("lift_foot_1", p, h_lift=0.0)
+    with pytest.raises(ValueError, match=r"stand_foot = 'lowest'.*lowest_at_t, lowest_over"):
+        R.task_reward("stand_upright", p.replace(stand_foot="lowest"))
     batched = p.replace(feet=p.feet[None], feet_prev=p.feet_prev[None])
     with pytest.raises(ValueError, match=r"\[n, j, 3\].*vmap"):
         R.task_reward("stand_upright", batched)

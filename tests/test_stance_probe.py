@@ -29,7 +29,8 @@ def test_stance_summary_splits_the_bias():
     true = np.array([0.0, 0.0, 0.0, 0.0])
     foot_v = np.array([-0.1, -0.06, -0.2, -0.02])  # est - true = -foot_v exactly
     h_mm = np.array([1.0, 8.0, 2.0, 3.0])  # step 1: foot a is up (8 mm > 5 mm)
-    m = probe.stance_summary(a_est, a_true, est, true, foot_v, h_mm)
+    over_step = np.array([0.10, 0.06, 0.04, 0.02])  # the other reading differs on the switch
+    m = probe.stance_summary(a_est, a_true, est, true, foot_v, h_mm, over_step)
     assert m["est_v"] == pytest.approx(0.095)
     assert m["bias"] == pytest.approx(0.095)
     assert m["minus_foot_v"] == pytest.approx(0.095)
@@ -39,3 +40,6 @@ def test_stance_summary_splits_the_bias():
     assert m["bias_down_steady"] == pytest.approx(0.06)  # steps 0 and 3: (0.10 + 0.02) / 2
     assert m["bias_switch"] == pytest.approx(0.20)
     assert m["bias_up"] == pytest.approx(0.06)
+    assert m["over_step_v"] == pytest.approx(0.055)  # (0.10 + 0.06 + 0.04 + 0.02) / 4
+    assert m["over_step_bias"] == pytest.approx(0.055)
+    assert m["over_step_bias_switch"] == pytest.approx(0.04)

@@ -86,6 +86,7 @@ MALFORMED = [
     (["--config.agent.segment_length=7"], "segment_length"),
     (["--config.env.episode_steps=25"], "config.env.episode_steps"),
     (["--config.env.h_max=-0.1"], "config.env.h_max"),
+    (["--config.env.stand_foot=lowest"], "config.env.stand_foot"),
     (["--config.eval.success_rate=2"], "config.eval.success_rate"),
     (["--config.h_lift=0"], "config.h_lift"),
     (["--config.tasks=stand_upright,walk_forward"], "config.agent.scheduler"),

@@ -32,7 +32,7 @@ from flax import struct
 from mujoco import mjx
 
 from hebijax import actuators as act
-from hebijax import sensors
+from hebijax import rewards, sensors
 from hebijax.creatures import terrain
 from hebijax.rewards import Proprio
 
@@ -79,6 +79,9 @@ class EnvConfig:
     noise: sensors.SensorNoise = sensors.SensorNoise()
     randomisation: Randomisation = Randomisation()
     actuator_internal_steps: int = 5  # gear-side sub-steps per physics substep (actuators.py)
+    # the foot read as the torso's motion in the velocity estimate (rewards.STAND_FOOT_READINGS):
+    # "lowest_at_t" is the paper's; "lowest_over_step" ignores a landing foot on switch steps
+    stand_foot: str = "lowest_at_t"
 
     def __post_init__(self):
         ints = ("n_substeps", "episode_steps", "sequence_steps", "history")
@@ -98,6 +101,9 @@ class EnvConfig:
         lo, hi = self.target_distance
         if not 0.0 < lo <= hi:
             raise ValueError(f"EnvConfig.target_distance = {self.target_distance!r}")
+        if self.stand_foot not in rewards.STAND_FOOT_READINGS:
+            allowed = ", ".join(rewards.STAND_FOOT_READINGS)
+            raise ValueError(f"EnvConfig.stand_foot = {self.stand_foot!r}; allowed: {allowed}")
 
 
 @struct.dataclass
@@ -323,6 +329,7 @@ def _proprio(config: EnvConfig, state: EnvState, est: sensors.Estimate, target=N
         feet_prev=state.feet_prev,
         dt=jnp.asarray(config.control_dt, jnp.float32),
         target=jnp.zeros(2) if target is None else target,
+        stand_foot=config.stand_foot,
     )
 
 

@@ -8,6 +8,12 @@ Definitions (paper, with these interpretations fixed):
 - foot point f_i(t) = f_ij(t) with j = argmin_j f_ij(t)·z; the same j is used at t - dt, so
   δf_i = (f_i(t) - f_i(t - dt)) / dt.
 - stand foot a = argmin_i f_i(t)·z; torso velocity δT = -δf_a; v_xy = (δT)_xy.
+- `Proprio.stand_foot` picks the foot whose motion is read as the torso's (δT and r_feet):
+  "lowest_at_t" is the paper's a. "lowest_over_step" is a' = argmin_i max(f_i(t)·z,
+  f_i(t - dt)·z), the foot lowest throughout the control step. a' = a on every step where the
+  lowest foot does not change; on a switch step it does not read a landing foot, still moving
+  in the world, as the stand foot (benchmarks/stance_probe.py, docs/results Finding 10).
+  r_lift's reference height is always the paper's a.
 All rewards use only proprioceptive estimates, except `reach_target`, which reads the virtual
 target's position relative to the torso (`Proprio.target`), a simulator-given quantity.
 Task names are checked against the number of feet only; check a task set against a creature
@@ -28,6 +34,7 @@ REACH_RADIUS = 0.5  # m, "zero when the target is more than 50 cm away" (Sec. 4.
 UPRIGHT_MARGIN = 0.4  # rad, r_up margin
 GYRO_MARGIN = 0.5  # rad/s, r_rot margin
 _ATANH_SQRT_095 = math.atanh(math.sqrt(0.95))  # ≈ 2.178
+STAND_FOOT_READINGS = ("lowest_at_t", "lowest_over_step")  # see the module docstring
 
 
 @struct.dataclass
@@ -37,6 +44,7 @@ class Proprio:
     roll, pitch: [] torso attitude (rad). gyro: [3] torso rate in the torso frame (rad/s).
     feet: [n, j, 3] foot reference points at t. feet_prev: [n, j, 3] the same points at t - dt.
     dt: [] control period (s). target: [2] ReachTarget target in F_H (zeros when unused).
+    stand_foot: static, one of STAND_FOOT_READINGS (the foot read as the torso's motion).
     """
 
     roll: jax.Array  # []
@@ -46,6 +54,7 @@ class Proprio:
     feet_prev: jax.Array  # [n, j, 3]
     dt: jax.Array  # []
     target: jax.Array  # [2]
+    stand_foot: str = struct.field(pytree_node=False, default="lowest_at_t")
 
 
 def precision_cost(v: jax.Array, target: jax.Array, margin: float) -> jax.Array:
@@ -54,19 +63,37 @@ def precision_cost(v: jax.Array, target: jax.Array, margin: float) -> jax.Array:
     return jnp.tanh(jnp.abs((v - target) * w)) ** 2
 
 
-def foot_kinematics(p: Proprio) -> tuple[jax.Array, jax.Array, jax.Array]:
-    """(f [n, 3], δf [n, 3], a []): lowest point per foot, its velocity, the stand foot index."""
+def foot_points(p: Proprio) -> tuple[jax.Array, jax.Array]:
+    """(f(t) [n, 3], f(t - dt) [n, 3]): each foot's lowest point at t, and that point at t - dt."""
     j = jnp.argmin(p.feet[..., 2], axis=-1)  # [n]
     f_t = jnp.take_along_axis(p.feet, j[:, None, None], axis=1)[:, 0]  # [n, 3]
     f_tm1 = jnp.take_along_axis(p.feet_prev, j[:, None, None], axis=1)[:, 0]  # [n, 3]
+    return f_t, f_tm1
+
+
+def foot_kinematics(p: Proprio) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """(f [n, 3], δf [n, 3], a []): lowest point per foot, its velocity, the stand foot index."""
+    f_t, f_tm1 = foot_points(p)
     a = jnp.argmin(f_t[:, 2])  # []
     return f_t, (f_t - f_tm1) / p.dt, a
 
 
+def velocity_foot(p: Proprio) -> tuple[jax.Array, jax.Array]:
+    """(δf [n, 3], b []): foot velocities and the foot b read as the torso's motion (δT = -δf_b).
+
+    b is the paper's stand foot a ("lowest_at_t") or the foot lowest throughout the step,
+    argmin_i max(f_i(t)·z, f_i(t - dt)·z) ("lowest_over_step"), per `p.stand_foot`."""
+    f_t, f_tm1 = foot_points(p)
+    df = (f_t - f_tm1) / p.dt  # [n, 3]
+    if p.stand_foot == "lowest_at_t":
+        return df, jnp.argmin(f_t[:, 2])
+    return df, jnp.argmin(jnp.maximum(f_t[:, 2], f_tm1[:, 2]))
+
+
 def torso_velocity_xy(p: Proprio) -> jax.Array:
-    """v_xy = (δT)_xy with δT = -δf_a, a the stand foot. [2]"""
-    _, df, a = foot_kinematics(p)
-    return -df[a, :2]
+    """v_xy = (δT)_xy with δT = -δf_b, b the foot of `velocity_foot`. [2]"""
+    df, b = velocity_foot(p)
+    return -df[b, :2]
 
 
 def upright(p: Proprio) -> jax.Array:
@@ -101,8 +128,8 @@ def torso_velocity(p: Proprio, direction: tuple[float, float]) -> jax.Array:
 
 def feet_swing(p: Proprio, direction: tuple[float, float]) -> jax.Array:
     """r_feet(v̂) = r_rot((1/n) Σ_i v̂ · v_swing_i), v_swing_i = (δf_i + δT)_xy."""
-    _, df, a = foot_kinematics(p)
-    v_swing = df[:, :2] - df[a, :2]  # [n, 2]  δT = -δf_a
+    df, b = velocity_foot(p)
+    v_swing = df[:, :2] - df[b, :2]  # [n, 2]  δT = -δf_b
     v_hat = jnp.asarray(direction, jnp.float32)
     return rotation_gate(p, jnp.mean(v_swing @ v_hat))
 
@@ -141,6 +168,10 @@ def _check(p: Proprio, h_lift: float) -> int:
         )
     if not h_lift > 0:
         raise ValueError(f"h_lift must be > 0 (m), got {h_lift!r}")
+    if p.stand_foot not in STAND_FOOT_READINGS:
+        raise ValueError(
+            f"Proprio.stand_foot = {p.stand_foot!r}; allowed: {', '.join(STAND_FOOT_READINGS)}"
+        )
     return p.feet.shape[0]
 
 
