@@ -111,6 +111,20 @@ def test_daisy3_has_no_lift_foot_1(tmp_path, capsys):
     assert code == 2 and "lift_foot_1" in capsys.readouterr().err
 
 
+def test_a_failing_final_report_does_not_fail_a_finished_run(tmp_path, monkeypatch, capsys):
+    from hebijax import report
+
+    def broken(*_):
+        raise KeyError("FAILURE_MODES")
+
+    monkeypatch.setattr(report, "make_report", broken)
+    (tmp_path / "results.json").write_text("{}")
+    assert train._finish(tmp_path, None, {"episodes": 3, "wall_s": 9.0}) == 0
+    out, err = capsys.readouterr()
+    assert "done, 3 episodes" in out and "KeyError: 'FAILURE_MODES'" in err
+    assert f"python -m hebijax.report {tmp_path} --out {tmp_path}/report.md" in err
+
+
 def test_compile_cache_dir_follows_jax_variable_else_the_shared_default():
     assert train.compile_cache_dir({}) == str(train.DEFAULT_COMPILE_CACHE)
     assert train.compile_cache_dir({"JAX_COMPILATION_CACHE_DIR": "/tmp/c"}) == "/tmp/c"

@@ -29,6 +29,7 @@ import pathlib
 import signal
 import sys
 import time
+import traceback
 from collections.abc import Sequence
 
 import jax
@@ -432,7 +433,15 @@ def _finish(workdir: pathlib.Path, stopped_by: str | None, host: dict) -> int:
         )
         return 0
     if (workdir / "results.json").exists():
-        report.make_report([workdir], workdir / "report.md")
+        try:
+            report.make_report([workdir], workdir / "report.md")
+        except Exception:  # the run is complete and saved; the report is derived from it
+            traceback.print_exc()
+            print(
+                "hebijax.train: the run is complete, but its report failed (traceback above); "
+                f"remake it with: python -m hebijax.report {workdir} --out {workdir}/report.md",
+                file=sys.stderr,
+            )
     print(f"hebijax.train: done, {host['episodes']} episodes in {host['wall_s']:.0f} s")
     for name in (
         "results.json",
