@@ -91,9 +91,12 @@ def summarise_gait(vx, est_vx, reward, tilt, sat, temp, terms=None) -> dict:
     }
 
 
-def make_walker(name: str, seconds: float, ranges: dict | None = None):
+def make_walker(
+    name: str, seconds: float, ranges: dict | None = None, stand_foot: str = "lowest_at_t"
+):
     """(joint names, jitted fn: params [P, 3A + 1] -> vx, est_vx, walk reward, tilt,
-    saturation, hottest winding, each [P, T], and the reward's terms [P, T, 3])."""
+    saturation, hottest winding, each [P, T], and the reward's terms [P, T, 3]); the reward
+    reads its velocity estimate with `stand_foot` (env.EnvConfig.stand_foot)."""
     import jax
     import jax.numpy as jnp
 
@@ -102,7 +105,7 @@ def make_walker(name: str, seconds: float, ranges: dict | None = None):
     from hebijax.experiment import action_to_offset
 
     c = creatures.with_action_range(creatures.load(name), ranges or {})
-    s, cfg = c.spec, henv.EnvConfig()
+    s, cfg = c.spec, henv.EnvConfig(stand_foot=stand_foot)
     low, high = jnp.asarray(s.action_low), jnp.asarray(s.action_high)
     steps = round(seconds / cfg.control_dt)
     times = jnp.arange(steps) * cfg.control_dt  # [T]
@@ -191,6 +194,7 @@ def search(
     ranges=None,
     shared: bool = False,
     objective: str = "speed",
+    stand_foot: str = "lowest_at_t",
 ) -> dict:
     """Cross-entropy search for the best gait by `objective` (fastest, or best-paid by the walk
     reward): over every joint's (c, A, φ) and f, or with `shared` over one mirrored waveform per
@@ -201,7 +205,7 @@ def search(
 
     from hebijax import creatures
 
-    names, run = make_walker(name, seconds, ranges)
+    names, run = make_walker(name, seconds, ranges, stand_foot)
     n = len(names)
     pose = creatures.load(name).spec.default_pose
     rng = np.random.default_rng(seed)
@@ -236,9 +240,9 @@ def search(
     return best
 
 
-def evaluate(name, seconds, params: np.ndarray, ranges=None) -> list[dict]:
+def evaluate(name, seconds, params: np.ndarray, ranges=None, stand_foot="lowest_at_t") -> list:
     """The summaries of gaits params [G, 3A + 1], one compiled call."""
-    _, run = make_walker(name, seconds, ranges)
+    _, run = make_walker(name, seconds, ranges, stand_foot)
     out = [np.asarray(x) for x in run(np.asarray(params, np.float32))]
     return [{"params": g, **summarise_gait(*(x[i] for x in out))} for i, g in enumerate(params)]
 
@@ -265,6 +269,8 @@ def table_row(label: str, r: dict) -> str:
 
 
 def main(argv=None) -> None:
+    from hebijax.rewards import STAND_FOOT_READINGS
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("creature")
     p.add_argument("--seconds", type=float, default=6.0)
@@ -287,6 +293,12 @@ def main(argv=None) -> None:
     p.add_argument(
         "--params", default="", help="evaluate this gait (3A + 1 numbers) instead of searching"
     )
+    p.add_argument(
+        "--stand-foot",
+        default="lowest_at_t",
+        choices=STAND_FOOT_READINGS,
+        help="the reward's velocity-estimate reading (env.EnvConfig.stand_foot)",
+    )
     from pose_probe import add_range_argument, parse_ranges, range_label  # a sibling script
 
     add_range_argument(p)
@@ -301,7 +313,11 @@ def main(argv=None) -> None:
     zero = np.zeros(3 * n + 1)
     if args.params:
         best, zero_r = evaluate(
-            args.creature, args.seconds, np.stack([parse_params(args.params, n), zero]), ranges
+            args.creature,
+            args.seconds,
+            np.stack([parse_params(args.params, n), zero]),
+            ranges,
+            args.stand_foot,
         )
     else:
         best = search(
@@ -315,8 +331,9 @@ def main(argv=None) -> None:
             ranges,
             args.shared,
             args.objective,
+            args.stand_foot,
         )
-        (zero_r,) = evaluate(args.creature, args.seconds, zero[None], ranges)
+        (zero_r,) = evaluate(args.creature, args.seconds, zero[None], ranges, args.stand_foot)
     print(
         "| creature, gait | gait Hz | true vx m/s | reward's vx estimate m/s | per-step corr "
         "| walk reward per step (x400) | terms: r_torso, 0.5 r_feet, 0.1 r_up "
