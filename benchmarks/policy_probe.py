@@ -16,9 +16,6 @@ Usage:
 
 from __future__ import annotations
 
-import argparse
-import pathlib
-
 import numpy as np
 
 TILT_BOUND = 0.4  # rad, hebijax.tasks.THRESHOLDS["max_abs_roll_pitch"]
@@ -123,24 +120,15 @@ HEAD = (
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("workdir", type=pathlib.Path)
-    p.add_argument("--task", required=True, help="one of the run's tasks")
-    p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
-    p.add_argument("--episodes", type=int, default=4, help="reset keys 0..episodes-1")
-    args = p.parse_args(argv)
-
     import jax
 
     from hebijax import render
 
-    try:
-        exp, policy, host, lane = render.restore_lane(args.workdir, args.task, args.lane)
-    except render.RenderError as err:
-        raise SystemExit(f"policy_probe: {err}") from None
+    args, exp, policy, _, lane = render.probe_lane(
+        argv, "policy_probe", __doc__.splitlines()[0], episodes=4
+    )
     creature = render._read_config(args.workdir)["creature"]
     seq = exp.env_fns.sequence_steps
-    print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
     print(HEAD)
     for mode in ("sampled", "mean"):
         fn = episode_fn(exp, args.task, lane, sample=mode == "sampled")

@@ -19,9 +19,6 @@ Usage:
 
 from __future__ import annotations
 
-import argparse
-import pathlib
-
 import numpy as np
 
 DOWN_MM = 5.0  # foot a counts as down within 5 mm of its lowest world height in the episode
@@ -143,23 +140,14 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("workdir", type=pathlib.Path)
-    p.add_argument("--task", default="walk_forward")
-    p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
-    p.add_argument("--episodes", type=int, default=1, help="reset keys 0..episodes-1")
-    args = p.parse_args(argv)
-
     import jax
 
     from hebijax import render
 
-    try:
-        exp, policy, host, lane = render.restore_lane(args.workdir, args.task, args.lane)
-    except render.RenderError as err:
-        raise SystemExit(f"stance_probe: {err}") from None
+    args, exp, policy, _, lane = render.probe_lane(
+        argv, "stance_probe", __doc__.splitlines()[0], task="walk_forward"
+    )
     seq = exp.env_fns.sequence_steps
-    print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
     print(
         "| policy | ep. | seq. | est. v | true v | bias | -foot a world v | a not lowest "
         "| a switches | a down | bias: down, steady | bias: switch steps | bias: a up "

@@ -235,6 +235,16 @@ def test_lanes_of_task_for_shared_and_per_lane_runs():
     assert render.lanes_of_task(per_lane, "turn_left") == []
 
 
+def test_restore_a_chunk_that_was_not_kept_lists_the_kept_ones(tiny_run, capsys):
+    kept = sorted(int(p.name) for p in (tiny_run / "checkpoints").iterdir() if p.name.isdigit())
+    with pytest.raises(render.RenderError, match=rf"after chunk 999; kept: \{kept}"):
+        render.restore_run(tiny_run, 999)
+    with pytest.raises(SystemExit, match=r"^stance_probe: .*after chunk 999"):
+        render.probe_lane([str(tiny_run), "--task", TASK, "--chunk", "999"], "stance_probe", "")
+    _, state, host = render.restore_run(tiny_run, kept[0])
+    assert host["chunk"] == kept[0]
+
+
 def test_restore_lane_is_that_lane_of_the_restored_state(tiny_run):
     exp, policy, host, lane = render.restore_lane(tiny_run, TASK, lane=1)
     _, state, host_all = render.restore_run(tiny_run)

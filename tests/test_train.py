@@ -87,6 +87,8 @@ MALFORMED = [
     (["--config.env.episode_steps=25"], "config.env.episode_steps"),
     (["--config.env.h_max=-0.1"], "config.env.h_max"),
     (["--config.env.stand_foot=lowest"], "config.env.stand_foot"),
+    (["--config.log.keep_checkpoints=0"], "config.log.keep_checkpoints"),
+    (["--config.log.keep_period_chunks=-1"], "config.log.keep_period_chunks"),
     (["--config.eval.success_rate=2"], "config.eval.success_rate"),
     (["--config.h_lift=0"], "config.h_lift"),
     (["--config.tasks=stand_upright,walk_forward"], "config.agent.scheduler"),
@@ -279,6 +281,17 @@ def test_sigkill_during_save_leaves_previous_checkpoint(tmp_path):
         ckpt.close()
         assert host["chunk"] == step and int(state["n"]) == step
         assert float(state["w"][0]) == float(step)
+
+
+def test_keep_period_keeps_past_checkpoints_beside_the_latest(tmp_path):
+    # keep 2 latest, and every multiple of 3: after saving steps 1..7 -> 3, 6 and 6, 7
+    ckpt = Checkpointer(tmp_path, keep=2, keep_period=3)
+    for step in range(1, 8):
+        ckpt.save(step, {"n": np.asarray(step)}, {"chunk": step})
+    ckpt.close()
+    assert sorted(int(p.name) for p in tmp_path.iterdir() if p.name.isdigit()) == [3, 6, 7]
+    with pytest.raises(ValueError, match="keep_period_chunks=-1: must be >= 0"):
+        Checkpointer(tmp_path, keep=2, keep_period=-1)
 
 
 TINY_OVERRIDES = [

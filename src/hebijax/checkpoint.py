@@ -130,11 +130,19 @@ def _is_sharded_target(abstract_state) -> bool:
 
 
 class Checkpointer:
-    def __init__(self, directory: pathlib.Path, keep: int):
+    """Atomic, synchronous checkpoints of (state, host counters) per step (a chunk).
+
+    Keeps the latest `keep`, and with `keep_period` > 0 also every step that is a multiple of
+    it (a run's past policies, for the probes)."""
+
+    def __init__(self, directory: pathlib.Path, keep: int, keep_period: int = 0):
         if keep < 1:
             raise ValueError(f"config.log.keep_checkpoints={keep}: must be >= 1")
+        if keep_period < 0:
+            raise ValueError(f"config.log.keep_period_chunks={keep_period}: must be >= 0")
         options = ocp.CheckpointManagerOptions(
             max_to_keep=keep,
+            keep_period=keep_period or None,
             enable_async_checkpointing=False,  # the next chunk donates the state's buffers
             cleanup_tmp_directories=True,
             create=True,

@@ -75,7 +75,14 @@ def base_config() -> ml_collections.ConfigDict:
     c.realtime = False  # sleep the host loop to 25 ms per control step (demos, hardware)
     c.eval = ml_collections.ConfigDict({"window": 10, "success_rate": 0.5})
     c.log = ml_collections.ConfigDict(
-        {"checkpoint_every_chunks": 1, "keep_checkpoints": 3, "tensorboard": True}
+        {
+            "checkpoint_every_chunks": 1,
+            "keep_checkpoints": 3,
+            # > 0: also keep every checkpoint whose chunk is a multiple of this (past policies
+            # for benchmarks/policy_probe.py --chunk; ~80 MB each for one Daisy4 lane)
+            "keep_period_chunks": 0,
+            "tensorboard": True,
+        }
     )
     c.env = section_from_dataclass(EnvConfig)
     # Speed variants of the physics, not the shipped model: "field=value,..." of MjModel.opt
@@ -102,10 +109,13 @@ def task_names(cfg) -> tuple[str, ...]:
     return tuple(t.strip() for t in cfg.tasks.split(",") if t.strip())
 
 
-def _positive_int(cfg, name: str) -> None:
-    value = cfg[name]
-    if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-        raise ConfigError(f"config.{name}={value!r}: must be an integer >= 1")
+def _int_at_least(cfg, path: str, low: int = 1) -> None:
+    """ConfigError unless config.<path> (dotted, e.g. "log.keep_checkpoints") is an int >= low."""
+    value = cfg
+    for part in path.split("."):
+        value = value[part]
+    if not isinstance(value, int) or isinstance(value, bool) or value < low:
+        raise ConfigError(f"config.{path}={value!r}: must be an integer >= {low}")
 
 
 def _dataclass_from_section(cls, section, prefix: str, **extra):
@@ -210,7 +220,7 @@ def validate(cfg) -> dict:
     if cfg.terrain not in TERRAINS:
         raise ConfigError(f"config.terrain={cfg.terrain!r}: allowed {TERRAINS}")
     for name in ("num_seeds", "budget_episodes", "chunk_episodes"):
-        _positive_int(cfg, name)
+        _int_at_least(cfg, name)
     if cfg.seed < 0:
         raise ConfigError(f"config.seed={cfg.seed!r}: must be >= 0")
     if not 0 < cfg.h_lift <= 1.0:
@@ -219,6 +229,9 @@ def validate(cfg) -> dict:
         raise ConfigError(f"config.eval.window={cfg.eval.window!r}: must be an integer >= 1")
     if not 0 < cfg.eval.success_rate <= 1:
         raise ConfigError(f"config.eval.success_rate={cfg.eval.success_rate!r}: must be in (0, 1]")
+    for name in ("log.checkpoint_every_chunks", "log.keep_checkpoints"):
+        _int_at_least(cfg, name)
+    _int_at_least(cfg, "log.keep_period_chunks", 0)
     creature = creatures.load(cfg.creature, terrain=cfg.terrain)
     impl = cfg.get("physics_impl", "jax")
     if impl not in creatures.PHYSICS_IMPLS:

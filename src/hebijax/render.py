@@ -151,7 +151,7 @@ def _check_request(
     lane = _check_lane(workdir, cfg, task, lane)
     if steps is not None and (not isinstance(steps, int) or steps < 1):
         raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
-    _check_checkpoint(workdir)
+    _kept_chunks(workdir)
     return lane
 
 
@@ -170,25 +170,59 @@ def _check_lane(workdir: pathlib.Path, cfg: dict, task: str, lane: int | None) -
     return lane
 
 
-def restore_lane(workdir: pathlib.Path, task: str, lane: int | None = None):
-    """(Experiment, lane's policy parameters, host counters, lane) of a run's latest checkpoint,
-    for the probes: `lane` (None: the first that learns `task`) must learn `task`; RenderError
-    naming the run's tasks or lanes otherwise, before anything is built."""
+def restore_lane(
+    workdir: pathlib.Path, task: str, lane: int | None = None, chunk: int | None = None
+):
+    """(Experiment, lane's policy parameters, host counters, lane) of a run's checkpoint after
+    `chunk` (None: the latest), for the probes: `lane` (None: the first that learns `task`) must
+    learn `task`; RenderError naming the run's tasks or lanes otherwise, before anything is
+    built."""
     workdir = pathlib.Path(workdir)
     lane = _check_lane(workdir, _read_config(workdir), task, lane)
-    exp, state, host = restore_run(workdir)
+    exp, state, host = restore_run(workdir, chunk)
     return exp, lane_policy(state, lane), host, lane
 
 
-def _check_checkpoint(workdir: pathlib.Path) -> None:
+def probe_lane(argv, prog: str, description: str, task: str | None = None, episodes: int = 1):
+    """The probes' command line, WORKDIR [--task] [--lane] [--chunk] [--episodes], and their
+    lane: (args, Experiment, the lane's policy parameters, host counters, lane). `task` is
+    --task's default (None: required). A bad request exits with one line naming `prog`."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog=prog, description=description)
+    p.add_argument("workdir", type=pathlib.Path)
+    p.add_argument("--task", required=task is None, default=task, help="one of the run's tasks")
+    p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
+    p.add_argument(
+        "--chunk",
+        type=int,
+        default=None,
+        help="the checkpoint after this chunk (default: the latest; "
+        "config.log.keep_period_chunks keeps past ones)",
+    )
+    p.add_argument("--episodes", type=int, default=episodes, help="reset keys 0..episodes-1")
+    args = p.parse_args(argv)
+    try:
+        exp, policy, host, lane = restore_lane(args.workdir, args.task, args.lane, args.chunk)
+    except RenderError as err:
+        raise SystemExit(f"{prog}: {err}") from None
+    print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
+    return args, exp, policy, host, lane
+
+
+def _kept_chunks(workdir: pathlib.Path) -> list[int]:
+    """The chunks whose checkpoints the run kept, ascending; RenderError if none."""
     ckpt = workdir / "checkpoints"
-    if not ckpt.is_dir() or not any(p.name.isdigit() for p in ckpt.iterdir()):
+    kept = sorted(int(p.name) for p in ckpt.iterdir() if p.name.isdigit()) if ckpt.is_dir() else []
+    if not kept:
         raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>)")
+    return kept
 
 
-def restore_run(workdir: pathlib.Path):
-    """(Experiment, TrainState of every lane [E, ...], host counters) of the latest checkpoint,
-    rebuilt from the run's config.json as `hebijax.train` builds it."""
+def restore_run(workdir: pathlib.Path, chunk: int | None = None):
+    """(Experiment, TrainState of every lane [E, ...], host counters) of the checkpoint after
+    `chunk` (None: the latest), rebuilt from the run's config.json as `hebijax.train` builds it.
+    RenderError listing the kept chunks if `chunk` was not kept."""
     import jax
     import ml_collections
 
@@ -197,11 +231,16 @@ def restore_run(workdir: pathlib.Path):
     from hebijax.experiment import build
 
     cfg = ml_collections.ConfigDict(_read_config(workdir))
-    _check_checkpoint(workdir)
+    kept = _kept_chunks(workdir)
+    if chunk is not None and chunk not in kept:
+        raise RenderError(
+            f"--workdir={workdir}: no checkpoint after chunk {chunk}; kept: {kept} "
+            "(config.log.keep_period_chunks keeps past ones)"
+        )
     exp = build(cfg, configs.validate(cfg))
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
     try:
-        state, host = ckpt.restore(jax.eval_shape(exp.init_state))
+        state, host = ckpt.restore(jax.eval_shape(exp.init_state), chunk)
     except ValueError as err:  # e.g. a creature model or config of another hebijax version
         raise RenderError(
             f"--workdir={workdir}: its checkpoint does not fit the state this hebijax builds "

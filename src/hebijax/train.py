@@ -340,7 +340,9 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
             f"hebijax.train: compile cache {cache} (off: JAX_COMPILATION_CACHE_DIR=)",
             file=sys.stderr,
         )
-    ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
+    ckpt = Checkpointer(
+        workdir / "checkpoints", cfg.log.keep_checkpoints, cfg.log.keep_period_chunks
+    )
     if ckpt.latest_step() is not None:
         state, host = restore_run_state(ckpt, exp, cfg, previous_budget, workdir, primary)
     else:
