@@ -52,7 +52,7 @@ def test_config_n_substeps_sets_the_physics_step():
 def test_with_defaults_fills_only_missing_keys():
     saved = {"a": 1, "agent": {"lr": 2}}
     defaults = {"a": 9, "b": 3, "agent": {"lr": 7, "new": 0}}
-    assert train.with_defaults(saved, defaults) == {"a": 1, "b": 3, "agent": {"lr": 2, "new": 0}}
+    assert configs.with_defaults(saved, defaults) == {"a": 1, "b": 3, "agent": {"lr": 2, "new": 0}}
 
 
 def test_workdir_of_an_older_hebijax_resumes(tmp_path):

@@ -245,6 +245,16 @@ def test_restore_a_chunk_that_was_not_kept_lists_the_kept_ones(tiny_run, capsys)
     assert host["chunk"] == kept[0]
 
 
+def test_restore_reads_a_run_older_than_its_config_fields(tiny_run, tmp_path):
+    old = tmp_path / "old"
+    shutil.copytree(tiny_run, old)
+    cfg = json.loads((old / "config.json").read_text())
+    del cfg["log"]["keep_period_chunks"], cfg["env"]["stand_foot"]  # fields of session 18
+    (old / "config.json").write_text(json.dumps(cfg))
+    exp, _, host = render.restore_run(old)
+    assert host["episodes"] >= 1 and exp.env_config.stand_foot == "lowest_at_t"
+
+
 def test_restore_lane_is_that_lane_of_the_restored_state(tiny_run):
     exp, policy, host, lane = render.restore_lane(tiny_run, TASK, lane=1)
     _, state, host_all = render.restore_run(tiny_run)

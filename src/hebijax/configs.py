@@ -109,6 +109,23 @@ def task_names(cfg) -> tuple[str, ...]:
     return tuple(t.strip() for t in cfg.tasks.split(",") if t.strip())
 
 
+def with_defaults(saved: dict, defaults: dict) -> dict:
+    """`saved` with every key it lacks taken from `defaults`, recursively (saved values win)."""
+    merged = dict(saved)
+    for key, value in defaults.items():
+        if key not in merged:
+            merged[key] = value
+        elif isinstance(value, dict) and isinstance(merged[key], dict):
+            merged[key] = with_defaults(merged[key], value)
+    return merged
+
+
+def saved_config(saved: dict) -> ml_collections.ConfigDict:
+    """A run's config.json as a ConfigDict, with the fields added to hebijax since it was
+    written set to their defaults (so `validate` and `build` read an old run)."""
+    return ml_collections.ConfigDict(with_defaults(saved, base_config().to_dict()))
+
+
 def _int_at_least(cfg, path: str, low: int = 1) -> None:
     """ConfigError unless config.<path> (dotted, e.g. "log.keep_checkpoints") is an int >= low."""
     value = cfg

@@ -224,13 +224,12 @@ def restore_run(workdir: pathlib.Path, chunk: int | None = None):
     `chunk` (None: the latest), rebuilt from the run's config.json as `hebijax.train` builds it.
     RenderError listing the kept chunks if `chunk` was not kept."""
     import jax
-    import ml_collections
 
     from hebijax import configs
     from hebijax.checkpoint import Checkpointer
     from hebijax.experiment import build
 
-    cfg = ml_collections.ConfigDict(_read_config(workdir))
+    cfg = configs.saved_config(_read_config(workdir))
     kept = _kept_chunks(workdir)
     if chunk is not None and chunk not in kept:
         raise RenderError(

@@ -157,7 +157,7 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> int | Non
     if path.exists():
         # Fields added to hebijax after the run started count as their defaults.
         defaults = json.loads(configs.base_config().to_json_best_effort())
-        old = with_defaults(json.loads(path.read_text()), defaults)
+        old = configs.with_defaults(json.loads(path.read_text()), defaults)
         previous_budget = old["budget_episodes"]
         if cfg.budget_episodes < previous_budget:
             raise ConfigError(
@@ -174,17 +174,6 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> int | Non
     if write:
         path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
     return previous_budget
-
-
-def with_defaults(saved: dict, defaults: dict) -> dict:
-    """`saved` with every key it lacks taken from `defaults`, recursively (saved values win)."""
-    merged = dict(saved)
-    for key, value in defaults.items():
-        if key not in merged:
-            merged[key] = value
-        elif isinstance(value, dict) and isinstance(merged[key], dict):
-            merged[key] = with_defaults(merged[key], value)
-    return merged
 
 
 def _append_jsonl(path: pathlib.Path, rows: list[dict]) -> None:
