@@ -264,3 +264,22 @@ def test_restore_lane_is_that_lane_of_the_restored_state(tiny_run):
     ):
         np.testing.assert_array_equal(got, want)
     assert exp.lane_tasks(lane) == (TASK,)
+
+
+def test_cli_chunk_renders_a_kept_past_checkpoint(tiny_run, tmp_path, capsys):
+    import mediapy
+
+    kept = render._kept_chunks(tiny_run)
+    assert len(kept) >= 2, kept  # the tiny run keeps more than its latest checkpoint
+    base = ["--workdir", str(tiny_run), "--task", TASK, "--frames", "2"]
+    size = ["--steps", str(STEPS), "--width", "160", "--height", "120"]
+    sheets = {}
+    for chunk in (kept[0], kept[-1]):
+        out = tmp_path / f"chunk{chunk}.png"
+        rc = render.main([*base, "--out", str(out), "--chunk", str(chunk), *size])
+        assert rc == 0, capsys.readouterr().err
+        sheets[chunk] = mediapy.read_image(out).astype(np.int16)
+    # other parameters, other actions: the last frame (and the title) differ between chunks
+    assert np.abs(sheets[kept[0]] - sheets[kept[-1]]).max() > 0
+    assert render.main([*base, "--out", str(tmp_path / "x.png"), "--chunk", "999"]) == 2
+    assert f"after chunk 999; kept: {kept}" in _one_line_error(capsys)

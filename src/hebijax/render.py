@@ -2,7 +2,7 @@
 
     python -m hebijax.render --creature NAME --out FILE.png            # a still, default pose
     python -m hebijax.render --workdir DIR --task T --out FILE.mp4 \
-        [--lane L] [--steps N] [--width W --height H] [--seed S]       # a trained policy
+        [--lane L] [--chunk C] [--steps N] [--width W --height H] [--seed S]  # a policy
     python -m hebijax.render --workdir DIR --task T --out FILE.png [--frames F] ...
                                                   # its contact sheet: F frames, tilt and reward
     python -m hebijax.render --workdir DIR --task T --out FILE.png --lane all ...
@@ -10,17 +10,18 @@
 
 Shape letters: T control steps rendered, Q = nq (qpos size), H, W image height and width.
 
-The policy video restores the run's latest checkpoint (config.json + checkpoints/ of a
-``hebijax.train`` workdir), takes lane L's policy parameters and rolls out the deterministic
-policy, a = clip(μ_T(s), -1, 1) (the mean of intention T's Gaussian head), in the unbatched env
-for N control steps (default one episode) from a reset with key `seed`. The rollout runs as one
-jitted scan; each control step's qpos is copied into a host `mujoco.MjData` and drawn by
-`mujoco.Renderer` with a camera tracking the torso (shadows and reflections off: software
-rasterisation on CPU). The video plays in real time (fps = 1 / control_dt = 40) and is written
-with mediapy through an ffmpeg binary (PATH, else the `imageio-ffmpeg` package); without one the
-frames are written as PNGs into a folder and a message says so. An output ending in ``.png``
-gives a contact sheet instead: F evenly spaced frames, each titled with its time, the torso's
-tilt from vertical (simulator state: a diagnosis aid, not an observation) and the task reward.
+The policy video restores the run's latest checkpoint, or with --chunk C the one kept after
+chunk C (config.json + checkpoints/ of a ``hebijax.train`` workdir), takes lane L's policy
+parameters and rolls out the deterministic policy, a = clip(μ_T(s), -1, 1) (the mean of
+intention T's Gaussian head), in the unbatched env for N control steps (default one episode)
+from a reset with key `seed`. The rollout runs as one jitted scan; each control step's qpos is
+copied into a host `mujoco.MjData` and drawn by `mujoco.Renderer` with a camera tracking the
+torso (shadows and reflections off: software rasterisation on CPU). The video plays in real time
+(fps = 1 / control_dt = 40) and is written with mediapy through an ffmpeg binary (PATH, else the
+`imageio-ffmpeg` package); without one the frames are written as PNGs into a folder and a
+message says so. An output ending in ``.png`` gives a contact sheet instead: F evenly spaced
+frames, each titled with its time, the torso's tilt from vertical (simulator state: a diagnosis
+aid, not an observation) and the task reward.
 
 The OpenGL backend is chosen before MuJoCo is imported: `MUJOCO_GL` if set, else the first of
 egl, osmesa that can make a context (probed in a subprocess); if none works the command stops
@@ -469,10 +470,13 @@ def render_policy(
     seed: int = 0,
     num_frames: int = 6,
     sample: bool = False,
+    chunk: int | None = None,
 ) -> pathlib.Path:
     """Video of lane `lane`'s deterministic policy for `task` (see the module docstring), or its
     contact sheet of `num_frames` frames when `out` ends in .png. `lane="all"` (a sheet only):
-    one row per lane that learns `task`, every lane from the same reset key `seed`.
+    one row per lane that learns `task`, every lane from the same reset key `seed`. `chunk`:
+    the checkpoint after that chunk (None: the latest; config.log.keep_period_chunks keeps
+    past ones).
 
     Returns the path written (the PNG folder when no video encoder is present). Raises
     RenderError for an unknown task or lane, or a workdir without config.json or checkpoint.
@@ -488,7 +492,7 @@ def render_policy(
     cfg = _read_config(workdir)
     first = _check_request(workdir, cfg, task, None if every else lane, steps, (width, height))
     lanes = lanes_of_task(cfg, task) if every else [first]
-    exp, state, _ = restore_run(workdir)
+    exp, state, host = restore_run(workdir, chunk)
     n = exp.env_config.episode_steps if steps is None else steps
     drawn = sheet_indices(n, num_frames) if sheet else None  # None: every frame (a video)
     fns = {}  # one compiled rollout per intention index, shared by the lanes that have it
@@ -504,7 +508,8 @@ def render_policy(
         return write_frames(rows[0][0], out, fps=1.0 / exp.env_config.control_dt)
     policy = "sampled (behaviour) policy" if sample else "mean policy"
     which = "every lane" if every else f"lane {first}"
-    title = f"{workdir.name}: {task}, {which}, {policy}, seed {seed}"
+    after = f"after {host['episodes']} episodes"
+    title = f"{workdir.name}: {task}, {which}, {policy}, {after}, seed {seed}"
     fig = contact_sheet(rows, drawn, exp.env_config.control_dt, title)
     pathlib.Path(out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=100)
@@ -541,6 +546,13 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="video mode: which lane (default: the first that learns --task); 'all' with a "
         ".png --out: a contact sheet with one row per lane that learns --task",
+    )
+    parser.add_argument(
+        "--chunk",
+        type=int,
+        default=None,
+        help="video mode: the checkpoint after this chunk (default: the latest; "
+        "config.log.keep_period_chunks keeps past ones)",
     )
     parser.add_argument("--steps", type=int, default=None, help="control steps (one episode)")
     parser.add_argument("--terrain", default="flat", help="still mode: flat | pedestals")
@@ -586,6 +598,7 @@ def _main_video(args, backend: str) -> int:
         args.seed,
         args.frames,
         args.sample,
+        args.chunk,
     )
     print(f"wrote {path} ({width}x{height}, MUJOCO_GL={backend})")
     return 0
