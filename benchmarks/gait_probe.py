@@ -25,6 +25,13 @@ Usage:
     python benchmarks/gait_probe.py daisy4 --shared   # one waveform per joint kind, 13 numbers
     python benchmarks/gait_probe.py daisy4 --objective reward   # the best-paid gait
     python benchmarks/gait_probe.py daisy4 --params=-0.23,0.05,...  # "=": it may start with -
+    python benchmarks/gait_probe.py daisy4 --params=... --frequencies 1.2,1.8,2.4 \
+        --speed-scale 2   # that gait at other frequencies, every module's max speed x2
+
+`--speed-scale S` is a what-if of the actuator model, as `--range` is of the action range: it
+multiplies every module's max speed (HEBI's URDF velocity, from which the motor model fades the
+torque; `actuators.motor`), leaving the back-EMF torque-speed line as it is. HEBI rates those
+speeds at 24 V, while the firmware allows the equivalent of 36 V (HEBI.md §1.1, §1.3).
 """
 
 from __future__ import annotations
@@ -91,12 +98,29 @@ def summarise_gait(vx, est_vx, reward, tilt, sat, temp, terms=None) -> dict:
     }
 
 
+def scale_max_speed(params, speed_scale: float):
+    """ActuatorParams with every module's max speed times `speed_scale` (> 0; ValueError)."""
+    if not speed_scale > 0:
+        raise ValueError(f"--speed-scale={speed_scale!r}: must be a number > 0")
+    return params.replace(max_speed=params.max_speed * speed_scale)
+
+
+def with_frequency(params: np.ndarray, f: float) -> np.ndarray:
+    """The gait params [3A + 1] with its frequency (the last number) set to `f` Hz."""
+    return np.concatenate([np.asarray(params, np.float64)[:-1], [f]])
+
+
 def make_walker(
-    name: str, seconds: float, ranges: dict | None = None, stand_foot: str = "lowest_at_t"
+    name: str,
+    seconds: float,
+    ranges: dict | None = None,
+    stand_foot: str = "lowest_at_t",
+    speed_scale: float = 1.0,
 ):
     """(joint names, jitted fn: params [P, 3A + 1] -> vx, est_vx, walk reward, tilt,
     saturation, hottest winding, each [P, T], and the reward's terms [P, T, 3]); the reward
-    reads its velocity estimate with `stand_foot` (env.EnvConfig.stand_foot)."""
+    reads its velocity estimate with `stand_foot` (env.EnvConfig.stand_foot); every module's
+    max speed is scaled by `speed_scale` (`scale_max_speed`)."""
     import jax
     import jax.numpy as jnp
 
@@ -110,6 +134,7 @@ def make_walker(
     steps = round(seconds / cfg.control_dt)
     times = jnp.arange(steps) * cfg.control_dt  # [T]
     state0 = jax.jit(lambda k: henv.reset(c, cfg, k)[0])(jax.random.key(0))  # one program
+    state0 = state0.replace(actuator_params=scale_max_speed(state0.actuator_params, speed_scale))
     forward = (1.0, 0.0)
 
     def one(params):
@@ -195,6 +220,7 @@ def search(
     shared: bool = False,
     objective: str = "speed",
     stand_foot: str = "lowest_at_t",
+    speed_scale: float = 1.0,
 ) -> dict:
     """Cross-entropy search for the best gait by `objective` (fastest, or best-paid by the walk
     reward): over every joint's (c, A, φ) and f, or with `shared` over one mirrored waveform per
@@ -205,7 +231,7 @@ def search(
 
     from hebijax import creatures
 
-    names, run = make_walker(name, seconds, ranges, stand_foot)
+    names, run = make_walker(name, seconds, ranges, stand_foot, speed_scale)
     n = len(names)
     pose = creatures.load(name).spec.default_pose
     rng = np.random.default_rng(seed)
@@ -240,9 +266,11 @@ def search(
     return best
 
 
-def evaluate(name, seconds, params: np.ndarray, ranges=None, stand_foot="lowest_at_t") -> list:
+def evaluate(
+    name, seconds, params: np.ndarray, ranges=None, stand_foot="lowest_at_t", speed_scale=1.0
+) -> list:
     """The summaries of gaits params [G, 3A + 1], one compiled call."""
-    _, run = make_walker(name, seconds, ranges, stand_foot)
+    _, run = make_walker(name, seconds, ranges, stand_foot, speed_scale)
     out = [np.asarray(x) for x in run(np.asarray(params, np.float32))]
     return [{"params": g, **summarise_gait(*(x[i] for x in out))} for i, g in enumerate(params)]
 
@@ -299,6 +327,17 @@ def main(argv=None) -> None:
         choices=STAND_FOOT_READINGS,
         help="the reward's velocity-estimate reading (env.EnvConfig.stand_foot)",
     )
+    p.add_argument(
+        "--speed-scale",
+        type=float,
+        default=1.0,
+        help="what-if: every module's max speed times this (default 1: HEBI's ratings)",
+    )
+    p.add_argument(
+        "--frequencies",
+        default="",
+        help="with --params: evaluate that gait at each of these frequencies (Hz, comma-separated)",
+    )
     from pose_probe import add_range_argument, parse_ranges, range_label  # a sibling script
 
     add_range_argument(p)
@@ -307,17 +346,28 @@ def main(argv=None) -> None:
     from hebijax import creatures
 
     ranges = parse_ranges(args.range, "--range")
+    if not args.speed_scale > 0:
+        p.error(f"--speed-scale={args.speed_scale}: must be a number > 0")
+    if args.frequencies and not args.params:
+        p.error("--frequencies needs --params (the gait to evaluate at each frequency)")
+    try:
+        freqs = [float(f) for f in args.frequencies.split(",") if f.strip()]
+    except ValueError:
+        p.error(f"--frequencies={args.frequencies!r}: expected Hz values like 1.2,1.8")
+    if any(not FREQ_RANGE[0] <= f <= FREQ_RANGE[1] for f in freqs):
+        p.error(f"--frequencies={args.frequencies!r}: each must lie in {FREQ_RANGE} Hz")
     label = args.creature + range_label(ranges)
+    if args.speed_scale != 1.0:
+        label += f", max speed x{args.speed_scale:g}"
 
     n = creatures.load(args.creature).spec.act_dim
     zero = np.zeros(3 * n + 1)
+    extra = []
     if args.params:
-        best, zero_r = evaluate(
-            args.creature,
-            args.seconds,
-            np.stack([parse_params(args.params, n), zero]),
-            ranges,
-            args.stand_foot,
+        given = parse_params(args.params, n)
+        gaits = [given, zero] + [with_frequency(given, f) for f in freqs]
+        best, zero_r, *extra = evaluate(
+            args.creature, args.seconds, np.stack(gaits), ranges, args.stand_foot, args.speed_scale
         )
     else:
         best = search(
@@ -332,8 +382,11 @@ def main(argv=None) -> None:
             args.shared,
             args.objective,
             args.stand_foot,
+            args.speed_scale,
         )
-        (zero_r,) = evaluate(args.creature, args.seconds, zero[None], ranges, args.stand_foot)
+        (zero_r,) = evaluate(
+            args.creature, args.seconds, zero[None], ranges, args.stand_foot, args.speed_scale
+        )
     print(
         "| creature, gait | gait Hz | true vx m/s | reward's vx estimate m/s | per-step corr "
         "| walk reward per step (x400) | terms: r_torso, 0.5 r_feet, 0.1 r_up "
@@ -342,6 +395,8 @@ def main(argv=None) -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     print(table_row(f"{label}, {'given' if args.params else 'best found'}", best))
     print(table_row(f"{label}, zero action", zero_r))
+    for f, r in zip(freqs, extra, strict=True):
+        print(table_row(f"{label}, given at {f:g} Hz", r))
     text = np.array2string(best["params"], precision=3, separator=",", max_line_width=10**4)
     print("gait params (c, A, φ per joint, then f):", text.strip("[]").replace(" ", ""))
 

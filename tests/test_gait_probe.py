@@ -97,3 +97,21 @@ def test_shared_distribution_sizes():
     mean, spread = probe.shared_distribution(3, 4, 0.4)  # Daisy4: 3 kinds, 4 legs -> 13 numbers
     assert mean.shape == spread.shape == (13,)
     assert mean[-1] == 1.0 and spread[-1] == 0.5 and np.all(spread[6:12] == np.pi)
+
+
+def test_scale_max_speed_scales_only_the_speed_limit():
+    from hebijax import actuators
+
+    params = actuators.make_params(("X8-9", "X8-16"), (-1.0, -1.0), (1.0, 1.0))
+    scaled = probe.scale_max_speed(params, 2.0)
+    np.testing.assert_allclose(scaled.max_speed, [2 * 3.142, 2 * 1.571], rtol=1e-6)
+    np.testing.assert_array_equal(scaled.ke, params.ke)  # the back-EMF line is unchanged
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="--speed-scale"):
+            probe.scale_max_speed(params, bad)
+
+
+def test_with_frequency_replaces_only_the_last_number():
+    params = np.array([0.1, 0.2, 0.3, 1.2])  # one joint: c, A, φ, then f
+    np.testing.assert_array_equal(probe.with_frequency(params, 2.4), [0.1, 0.2, 0.3, 2.4])
+    np.testing.assert_array_equal(params, [0.1, 0.2, 0.3, 1.2])  # not changed in place
