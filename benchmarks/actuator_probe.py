@@ -20,8 +20,12 @@ A role whose joints sit at their action bound most of the time is bounded by the
 Sampling is per control step (25 ms), so speeds between steps are not seen and frequencies above
 20 Hz alias.
 
+`--speed-scale S` (a what-if, as in `gait_probe.py`) multiplies every module's max speed at
+reset: the same policy on a faster-limited actuator.
+
 Usage:
     python benchmarks/actuator_probe.py /tmp/runs/cpu_d4_walk_s2 --task walk_forward --episodes 2
+    python benchmarks/actuator_probe.py /tmp/runs/cpu_d4_walk_s2 --speed-scale 2
 """
 
 from __future__ import annotations
@@ -79,10 +83,10 @@ def role_summary(
     }
 
 
-def episode_fn(exp, task: str, lane: int, sample: bool):
+def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0):
     """Jitted fn(policy params, key) -> (per-step series of one episode: the offset d, q, q̇, p̄,
     T_w [T, A] and the true forward speed vx [T]; the episode's actuator numbers max_speed,
-    kp, clamp [A], as randomised at its reset)."""
+    kp, clamp [A], as randomised at its reset, max_speed times `speed_scale`)."""
     import jax
 
     from hebijax import actuators, render
@@ -98,6 +102,8 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     def run(params, key):
         reset_key, noise_key = jax.random.split(key)
         env_state, obs = exp.env_fns.reset(reset_key)
+        scaled = scale_max_speed(env_state.actuator_params, speed_scale)
+        env_state = env_state.replace(actuator_params=scaled)
 
         def body(carry, step_key):
             env_state, obs = carry
@@ -122,14 +128,30 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     return jax.jit(run)
 
 
+def scale_max_speed(params, speed_scale: float):
+    """ActuatorParams with every module's max speed times `speed_scale` (> 0; ValueError)."""
+    if not speed_scale > 0:
+        raise ValueError(f"--speed-scale={speed_scale!r}: must be a number > 0")
+    return params.replace(max_speed=params.max_speed * speed_scale)
+
+
 def main(argv=None) -> None:
+    import argparse
+
     import jax
 
     from hebijax import render
 
+    what_if = argparse.ArgumentParser(add_help=False)
+    what_if.add_argument("--speed-scale", type=float, default=1.0)
+    known, rest = what_if.parse_known_args(argv)
+    if not known.speed_scale > 0:
+        raise SystemExit(f"actuator_probe: --speed-scale={known.speed_scale}: must be > 0")
     args, exp, policy, _, lane = render.probe_lane(
-        argv, "actuator_probe", __doc__.splitlines()[0], task="walk_forward"
+        rest, "actuator_probe", __doc__.splitlines()[0], task="walk_forward"
     )
+    if known.speed_scale != 1.0:
+        print(f"what-if: every module's max speed x{known.speed_scale:g}")
     spec = exp.creature.spec
     bounds = {"d_low": np.asarray(spec.action_low), "d_high": np.asarray(spec.action_high)}
     roles = list(dict.fromkeys(joint_role(n) for n in spec.joint_names))
@@ -140,7 +162,7 @@ def main(argv=None) -> None:
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     for mode in ("sampled", "mean"):
-        fn = episode_fn(exp, args.task, lane, sample=mode == "sampled")
+        fn = episode_fn(exp, args.task, lane, mode == "sampled", known.speed_scale)
         for episode in range(args.episodes):
             o, numbers = jax.device_get(fn(policy, jax.random.key(episode)))
             o = {name: np.asarray(v) for name, v in o.items()}
