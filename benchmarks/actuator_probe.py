@@ -88,6 +88,7 @@ def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0
     T_w [T, A] and the true forward speed vx [T]; the episode's actuator numbers max_speed,
     kp, clamp [A], as randomised at its reset, max_speed times `speed_scale`)."""
     import jax
+    from gait_probe import scale_max_speed  # a sibling script
 
     from hebijax import actuators, render
     from hebijax.experiment import action_to_offset
@@ -126,13 +127,6 @@ def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0
         return jax.lax.scan(body, (env_state, obs), keys)[1], numbers
 
     return jax.jit(run)
-
-
-def scale_max_speed(params, speed_scale: float):
-    """ActuatorParams with every module's max speed times `speed_scale` (> 0; ValueError)."""
-    if not speed_scale > 0:
-        raise ValueError(f"--speed-scale={speed_scale!r}: must be a number > 0")
-    return params.replace(max_speed=params.max_speed * speed_scale)
 
 
 def main(argv=None) -> None:
