@@ -129,23 +129,31 @@ def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0
     return jax.jit(run)
 
 
-def main(argv=None) -> None:
-    import argparse
+def _add_speed_scale(parser) -> None:
+    parser.add_argument(
+        "--speed-scale",
+        type=float,
+        default=1.0,
+        help="what-if: every module's max speed times this (default 1: HEBI's ratings)",
+    )
 
+
+def main(argv=None) -> None:
     import jax
 
     from hebijax import render
 
-    what_if = argparse.ArgumentParser(add_help=False)
-    what_if.add_argument("--speed-scale", type=float, default=1.0)
-    known, rest = what_if.parse_known_args(argv)
-    if not known.speed_scale > 0:
-        raise SystemExit(f"actuator_probe: --speed-scale={known.speed_scale}: must be > 0")
     args, exp, policy, _, lane = render.probe_lane(
-        rest, "actuator_probe", __doc__.splitlines()[0], task="walk_forward"
+        argv,
+        "actuator_probe",
+        __doc__.splitlines()[0],
+        task="walk_forward",
+        add_arguments=_add_speed_scale,
     )
-    if known.speed_scale != 1.0:
-        print(f"what-if: every module's max speed x{known.speed_scale:g}")
+    if not args.speed_scale > 0:
+        raise SystemExit(f"actuator_probe: --speed-scale={args.speed_scale}: must be > 0")
+    if args.speed_scale != 1.0:
+        print(f"what-if: every module's max speed x{args.speed_scale:g}")
     spec = exp.creature.spec
     bounds = {"d_low": np.asarray(spec.action_low), "d_high": np.asarray(spec.action_high)}
     roles = list(dict.fromkeys(joint_role(n) for n in spec.joint_names))
@@ -156,7 +164,7 @@ def main(argv=None) -> None:
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     for mode in ("sampled", "mean"):
-        fn = episode_fn(exp, args.task, lane, mode == "sampled", known.speed_scale)
+        fn = episode_fn(exp, args.task, lane, mode == "sampled", args.speed_scale)
         for episode in range(args.episodes):
             o, numbers = jax.device_get(fn(policy, jax.random.key(episode)))
             o = {name: np.asarray(v) for name, v in o.items()}

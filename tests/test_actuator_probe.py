@@ -60,3 +60,17 @@ def test_role_summary_by_hand():
     assert m["at_clamp"] == pytest.approx(3 / 8)
     assert m["track"] == pytest.approx(2.7 / 8)
     assert m["t_winding_max"] == 55.5
+
+
+def test_probe_runs_on_a_tiny_run_with_a_speed_what_if(tiny_run, monkeypatch, capsys):
+    monkeypatch.syspath_prepend(str(_PATH.parent))  # its sibling import (gait_probe)
+    argv = [str(tiny_run), "--task", "stand_upright", "--speed-scale", "2"]
+    probe.main(argv)
+    out = capsys.readouterr().out
+    assert "what-if: every module's max speed x2" in out
+    rows = [line for line in out.splitlines() if line.startswith(("| sampled", "| mean"))]
+    # 2 policies x 1 episode x (20 steps / 10-step sequences) x 3 Daisy4 roles
+    assert len(rows) == 2 * 1 * 2 * 3, out
+    assert "shoulder (X8-16, 3.14 rad/s)" in out  # 1.571 rad/s doubled
+    with pytest.raises(SystemExit, match="--speed-scale=0.0: must be > 0"):
+        probe.main([*argv[:-1], "0"])

@@ -184,13 +184,23 @@ def restore_lane(
     return exp, lane_policy(state, lane), host, lane
 
 
-def probe_lane(argv, prog: str, description: str, task: str | None = None, episodes: int = 1):
+def probe_lane(
+    argv,
+    prog: str,
+    description: str,
+    task: str | None = None,
+    episodes: int = 1,
+    add_arguments=None,
+):
     """The probes' command line, WORKDIR [--task] [--lane] [--chunk] [--episodes], and their
     lane: (args, Experiment, the lane's policy parameters, host counters, lane). `task` is
-    --task's default (None: required). A bad request exits with one line naming `prog`."""
+    --task's default (None: required); `add_arguments(parser)` adds a probe's own options. A
+    bad request exits with one line naming `prog`."""
     import argparse
 
     p = argparse.ArgumentParser(prog=prog, description=description)
+    if add_arguments is not None:
+        add_arguments(p)
     p.add_argument("workdir", type=pathlib.Path)
     p.add_argument("--task", required=task is None, default=task, help="one of the run's tasks")
     p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
