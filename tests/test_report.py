@@ -152,11 +152,12 @@ def test_failure_table_splits_the_success_test(tmp_path):
     rows = [json.dumps(_episode_row(0, r)) for r in recs]
     (run_dir / "episodes.jsonl").write_text("\n".join(rows) + "\n")
     text = report.make_report([run_dir], tmp_path / "rep" / "report.md")
-    # columns: passed tilted short short_tilted fell unrecorded
-    assert "| w | walk_forward | 1-2 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
-    assert "| w | walk_forward | 3-4 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
-    assert "| w | walk_forward | 5-6 | 2 | 0 | 2 | 0 | 0 | 0 | 0 |" in text
-    assert "| w | walk_forward | 7-8 | 2 | 1 | 0 | 0 | 0 | 1 | 0 |" in text
+    # columns: mean metric, mean return, then passed tilted short short_tilted fell unrecorded
+    assert "| w | walk_forward | 1-2 | 2 | 0.020 | 40.0 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
+    assert "| w | walk_forward | 3-4 | 2 | 0.020 | 40.0 | 0 | 0 | 2 | 0 | 0 | 0 |" in text
+    assert "| w | walk_forward | 5-6 | 2 | 0.150 | 90.0 | 0 | 2 | 0 | 0 | 0 | 0 |" in text
+    # episode 7 (0.05 m/s, 10) and 8 (0.16 m/s, 95): means 0.105 and 52.5
+    assert "| w | walk_forward | 7-8 | 2 | 0.105 | 52.5 | 1 | 0 | 0 | 0 | 1 | 0 |" in text
 
 
 def test_reward_terms_of_each_task_kind():

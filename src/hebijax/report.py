@@ -276,7 +276,8 @@ def _cells(run: Run) -> list[tuple[str, str, list[int]]]:
 
 def failure_blocks(run: Run, task: str, lanes: Sequence[int], blocks: int = 4) -> list[dict]:
     """`evaluate.failure_counts` of `task`'s first sequences on `lanes`, in `blocks` equal spans
-    of the run's episodes: [{"episodes": (first, last), mode: count, ...}, ...]."""
+    of the run's episodes, with their mean metric and mean return:
+    [{"episodes": (first, last), "metric": m, "return": r, mode: count, ...}, ...]."""
     steps = run.config["env"]["sequence_steps"]
     rows = [r for r in run.episodes if r["lane"] in set(lanes)]
     records = [
@@ -290,8 +291,20 @@ def failure_blocks(run: Run, task: str, lanes: Sequence[int], blocks: int = 4) -
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
         span = [r for r in records if lo < r.episode <= hi]
         if span:
-            out.append({"episodes": (lo + 1, hi)} | evaluate.failure_counts(span, steps))
+            means = {
+                "metric": sum(r.metric for r in span) / len(span),
+                "return": sum(r.reward for r in span) / len(span),
+            }
+            counts = evaluate.failure_counts(span, steps)
+            out.append({"episodes": (lo + 1, hi)} | means | counts)
     return out
+
+
+# What "mean metric" is per task kind (tasks.task_metric).
+METRIC_HELP = (
+    "the task's measure, averaged over the span's first sequences (walk: speed along the "
+    "direction, m/s; turn: yaw rate, rad/s; lift: the foot's height, m; stand: |v_xy|, m/s)"
+)
 
 
 def table_failures(runs: Sequence[Run]) -> str:
@@ -301,8 +314,12 @@ def table_failures(runs: Sequence[Run]) -> str:
         "",
         "; ".join(f"{m}: {evaluate.FAILURE_MODE_HELP[m]}" for m in evaluate.FAILURE_MODES) + ".",
         "",
-        "| run | task | episodes | sequences | " + " | ".join(evaluate.FAILURE_MODES) + " |",
-        "|---|---|---|---|" + "---|" * len(evaluate.FAILURE_MODES),
+        f"mean metric: {METRIC_HELP}; mean return: the intention's reward per sequence.",
+        "",
+        "| run | task | episodes | sequences | mean metric | mean return | "
+        + " | ".join(evaluate.FAILURE_MODES)
+        + " |",
+        "|---|---|---|---|---|---|" + "---|" * len(evaluate.FAILURE_MODES),
     ]
     n = 0
     for r in runs:
@@ -314,7 +331,10 @@ def table_failures(runs: Sequence[Run]) -> str:
                 counts = " | ".join(str(b[m]) for m in evaluate.FAILURE_MODES)
                 name = f"{task} [{arm}]" if arm else task
                 first, last = b["episodes"]
-                lines.append(f"| {r.path.name} | {name} | {first}-{last} | {total} | {counts} |")
+                means = f"{b['metric']:.3f} | {b['return']:.1f}"
+                lines.append(
+                    f"| {r.path.name} | {name} | {first}-{last} | {total} | {means} | {counts} |"
+                )
                 n += 1
     return "\n".join(lines) + "\n" if n else ""
 
