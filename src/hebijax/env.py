@@ -221,7 +221,12 @@ def _sample_target(key, config: EnvConfig, origin_xy) -> jax.Array:
 
 
 def reset(creature, config: EnvConfig, key: jax.Array):
-    """New episode: default pose, feet on the ground. Returns (EnvState, obs [O], Proprio)."""
+    """New episode: default pose, feet on the ground. Returns (EnvState, obs [O], Proprio).
+
+    Every module starts cool (winding and housing 34 °C, body 32 °C; `actuators.init_state`):
+    no heat carries over from the last episode, as it would on a robot that runs on. Within a
+    20 s episode the learned Daisy4 walks heat their shoulder windings to 64-98 °C
+    (`docs/results/cpu_walk/README.md`), far below the 155 °C derating limit."""
     _check_timing(creature, config)
     spec = creature.spec
     k_model, k_act, k_target, k_noise, k_state = jax.random.split(key, 5)
