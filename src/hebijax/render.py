@@ -184,6 +184,17 @@ def restore_lane(
     return exp, lane_policy(state, lane), host, lane
 
 
+def _add_chunk_argument(parser, prefix: str = "") -> None:
+    """--chunk C: the kept checkpoint after chunk C (None: the latest)."""
+    parser.add_argument(
+        "--chunk",
+        type=int,
+        default=None,
+        help=f"{prefix}the checkpoint after this chunk (default: the latest; "
+        "config.log.keep_period_chunks keeps past ones)",
+    )
+
+
 def probe_lane(
     argv,
     prog: str,
@@ -204,13 +215,7 @@ def probe_lane(
     p.add_argument("workdir", type=pathlib.Path)
     p.add_argument("--task", required=task is None, default=task, help="one of the run's tasks")
     p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
-    p.add_argument(
-        "--chunk",
-        type=int,
-        default=None,
-        help="the checkpoint after this chunk (default: the latest; "
-        "config.log.keep_period_chunks keeps past ones)",
-    )
+    _add_chunk_argument(p)
     p.add_argument("--episodes", type=int, default=episodes, help="reset keys 0..episodes-1")
     args = p.parse_args(argv)
     try:
@@ -557,13 +562,7 @@ def main(argv: list[str] | None = None) -> int:
         help="video mode: which lane (default: the first that learns --task); 'all' with a "
         ".png --out: a contact sheet with one row per lane that learns --task",
     )
-    parser.add_argument(
-        "--chunk",
-        type=int,
-        default=None,
-        help="video mode: the checkpoint after this chunk (default: the latest; "
-        "config.log.keep_period_chunks keeps past ones)",
-    )
+    _add_chunk_argument(parser, "video mode: ")
     parser.add_argument("--steps", type=int, default=None, help="control steps (one episode)")
     parser.add_argument("--terrain", default="flat", help="still mode: flat | pedestals")
     parser.add_argument("--width", type=int, default=None, help="480 (still) / 320 (video)")
