@@ -230,6 +230,25 @@ def test_stand_foot_reading_reaches_proprio_and_differs_only_on_switch_steps():
     assert np.abs(paper - over_step)[switch].max() > 1e-3
 
 
+def test_max_speed_scale_multiplies_only_the_velocity_limit():
+    cr = creature("daisy4")
+    key = jax.random.key(0)
+    base = env._actuator_params(cr, env.EnvConfig(), key)
+    fast = env._actuator_params(cr, env.EnvConfig(max_speed_scale=1.5), key)
+    # HEBI's published max speeds (rad/s) times 1.5, by hand: X8-16 2.3565, X8-9 4.713
+    by_hand = {"X8-16": 1.571 * 1.5, "X8-9": 3.142 * 1.5}
+    want = [by_hand[m] for m in cr.spec.hebi_models]
+    np.testing.assert_allclose(np.asarray(fast.max_speed), want, rtol=1e-6)
+    for name, b, f in zip(
+        type(base).__dataclass_fields__, jax.tree.leaves(base), jax.tree.leaves(fast), strict=True
+    ):
+        if name != "max_speed":
+            np.testing.assert_array_equal(np.asarray(b), np.asarray(f), err_msg=name)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match=r"EnvConfig.max_speed_scale = .*; must be > 0"):
+            env.EnvConfig(max_speed_scale=bad)
+
+
 def test_reset_resamples_pedestals_target_and_randomisation():
     from hebijax.creatures import terrain
 

@@ -87,6 +87,7 @@ MALFORMED = [
     (["--config.env.episode_steps=25"], "config.env.episode_steps"),
     (["--config.env.h_max=-0.1"], "config.env.h_max"),
     (["--config.env.stand_foot=lowest"], "config.env.stand_foot"),
+    (["--config.env.max_speed_scale=0"], "config.env.max_speed_scale"),
     (["--config.log.keep_checkpoints=0"], "config.log.keep_checkpoints"),
     (["--config.log.keep_period_chunks=-1"], "config.log.keep_period_chunks"),
     (["--config.eval.success_rate=2"], "config.eval.success_rate"),

@@ -82,6 +82,11 @@ class EnvConfig:
     # the foot read as the torso's motion in the velocity estimate (rewards.STAND_FOOT_READINGS):
     # "lowest_at_t" is the paper's; "lowest_over_step" ignores a landing foot on switch steps
     stand_foot: str = "lowest_at_t"
+    # Every module's velocity limit (actuators.motor's torque fade) times this; 1 keeps HEBI's
+    # published (URDF) max speeds, which are 24 V ratings [S]. The motor model runs at the 36 V
+    # firmware cap, whose no-load speeds are 36/24 = 1.5x the 24 V ones [D] (HEBI.md §1.3), so
+    # 1.5 is the same reading of "max speed" at 36 V: a what-if, not a sourced number.
+    max_speed_scale: float = 1.0
 
     def __post_init__(self):
         ints = ("n_substeps", "episode_steps", "sequence_steps", "history")
@@ -98,6 +103,8 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.control_dt = {self.control_dt!r}; must be > 0")
         if self.h_max < 0.0:
             raise ValueError(f"EnvConfig.h_max = {self.h_max!r}; must be >= 0")
+        if not self.max_speed_scale > 0.0:
+            raise ValueError(f"EnvConfig.max_speed_scale = {self.max_speed_scale!r}; must be > 0")
         lo, hi = self.target_distance
         if not 0.0 < lo <= hi:
             raise ValueError(f"EnvConfig.target_distance = {self.target_distance!r}")
@@ -194,6 +201,7 @@ def _actuator_params(creature, config: EnvConfig, key) -> act.ActuatorParams:
         c_w=p.c_w * s_t,
         c_h=p.c_h * s_t,
         c_b=p.c_b * s_t,
+        max_speed=p.max_speed * config.max_speed_scale,
     )
 
 
