@@ -148,7 +148,7 @@ def raw(x):
 
 
 def final_state(workdir: pathlib.Path, cfg_args):
-    cfg, built, _ = train.parse_and_validate([TINY, *cfg_args, f"--workdir={workdir}"])
+    cfg, built, *_ = train.parse_and_validate([TINY, *cfg_args, f"--workdir={workdir}"])
     from hebijax.experiment import build
 
     exp = build(cfg, built)
@@ -246,6 +246,54 @@ def test_workdir_of_another_config_is_refused(straight_run, capsys):
     assert "different config (fields ['seed'])" in capsys.readouterr().err
 
 
+@STRAIGHT
+def test_branch_without_changes_equals_straight_run(straight_run, tmp_path, capsys):
+    """A branch of the straight run at chunk 2 with the same config continues exactly as the
+    straight run did: same state, same chunk keys, bitwise the same end and records."""
+    workdir = tmp_path / "branch"
+    assert train.cli([TINY, f"--branch_from={straight_run}@2", f"--workdir={workdir}"]) == 0
+    assert "changed: nothing" in capsys.readouterr().err
+    assert_same_run(straight_run, workdir)
+    record = json.loads((workdir / "branch.json").read_text())
+    assert record == {"from": str(straight_run.resolve()), "chunk": 2, "episodes": 2, "changed": {}}
+    metrics = [json.loads(x) for x in (workdir / "metrics.jsonl").read_text().splitlines()]
+    assert [m["chunk"] for m in metrics] == [1, 2, 3, 4]
+    # resuming the finished branch with the same flag is a resume; another source is refused
+    assert train.cli([TINY, f"--branch_from={straight_run}@2", f"--workdir={workdir}"]) == 0
+    assert train.cli([TINY, f"--branch_from={tmp_path}@2", f"--workdir={workdir}"]) == 2
+    assert "already holds a run (branched from" in capsys.readouterr().err
+
+
+@STRAIGHT
+def test_branch_records_its_changes_and_refuses_what_cannot_fit(straight_run, tmp_path, capsys):
+    src = straight_run
+    # a changed seed keeps the program (no compile): the branch's keys and records differ
+    workdir = tmp_path / "seed5"
+    assert (
+        train.cli([TINY, "--config.seed=5", f"--branch_from={src}@3", f"--workdir={workdir}"]) == 0
+    )
+    assert "changed: seed: 0 -> 5" in capsys.readouterr().err
+    record = json.loads((workdir / "branch.json").read_text())
+    assert record["chunk"] == 3 and record["changed"] == {"seed": {"from": 0, "to": 5}}
+    rows = (workdir / "episodes.jsonl").read_text().splitlines()
+    straight = (src / "episodes.jsonl").read_text().splitlines()
+    assert rows[:6] == straight[:6] and rows[6:] != straight[6:]  # 2 lanes x 3 episodes copied
+    cases = [
+        ([f"--branch_from={src}@1"], "no checkpoint at chunk 1; kept: [2, 3, 4]"),
+        ([f"--branch_from={src}@x"], "expected DIR or DIR@CHUNK"),
+        ([f"--branch_from={tmp_path / 'none'}"], "holds no run (no config.json)"),
+        ([f"--branch_from={src}"], "the branch starts after 4 episodes; give it a larger budget"),
+        ([f"--branch_from={src}@2", "--config.num_seeds=1"], "its state does not fit this config"),
+    ]
+    for extra, message in cases:
+        assert train.cli([TINY, *extra, f"--workdir={tmp_path / 'refused'}"]) == 2
+        assert message in capsys.readouterr().err, message
+        assert not (tmp_path / "refused").exists()  # a refused branch writes nothing
+    assert train.cli([TINY, f"--branch_from={src}@2", f"--workdir={src}"]) == 2
+    assert "already holds a run (not a branch)" in capsys.readouterr().err
+    assert sorted(int(p.name) for p in (src / "checkpoints").iterdir()) == [2, 3, 4]
+
+
 _SAVER = textwrap.dedent(
     """
     import sys, numpy as np
@@ -295,6 +343,22 @@ def test_keep_period_keeps_past_checkpoints_beside_the_latest(tmp_path):
         Checkpointer(tmp_path, keep=2, keep_period=-1)
 
 
+def test_read_only_checkpointer_restores_any_step_and_leaves_the_directory_alone(tmp_path):
+    ckpt = Checkpointer(tmp_path, keep=5)
+    for step in (2, 4):
+        ckpt.save(step, {"n": np.asarray(step)}, {"chunk": step})
+    ckpt.close()
+    stray = tmp_path / "6.orbax-checkpoint-tmp"  # a save in flight by the run being read
+    stray.mkdir()
+    before = sorted(p.name for p in tmp_path.iterdir())
+    reader = Checkpointer(tmp_path, keep=1, read_only=True)
+    assert reader.all_steps() == [2, 4]
+    state, host = reader.restore({"n": jax.ShapeDtypeStruct((), np.int64)}, 2)
+    reader.close()
+    assert host == {"chunk": 2} and int(state["n"]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # keep=1 deleted nothing
+
+
 TINY_OVERRIDES = [
     "--config.num_seeds=1",
     "--config.budget_episodes=1",
@@ -338,7 +402,7 @@ def test_experiment_family_traces_one_tiny_chunk(spec, tmp_path):
     from hebijax.experiment import build
 
     args = [f"--config={EXPERIMENTS / spec}", *family_overrides(spec), f"--workdir={tmp_path}"]
-    cfg, built, _ = train.parse_and_validate(args)
+    cfg, built, *_ = train.parse_and_validate(args)
     exp = build(cfg, built)
     state = jax.eval_shape(exp.init_state)
     _, metrics = jax.eval_shape(exp.train_chunk, state, exp.chunk_key(0))

@@ -133,24 +133,33 @@ class Checkpointer:
     """Atomic, synchronous checkpoints of (state, host counters) per step (a chunk).
 
     Keeps the latest `keep`, and with `keep_period` > 0 also every step that is a multiple of
-    it (a run's past policies, for the probes)."""
+    it (a run's past policies, for the probes). `read_only` opens another run's checkpoints
+    (a branch's source) without saving, deleting or cleaning anything there."""
 
-    def __init__(self, directory: pathlib.Path, keep: int, keep_period: int = 0):
+    def __init__(
+        self, directory: pathlib.Path, keep: int, keep_period: int = 0, read_only: bool = False
+    ):
         if keep < 1:
             raise ValueError(f"config.log.keep_checkpoints={keep}: must be >= 1")
         if keep_period < 0:
             raise ValueError(f"config.log.keep_period_chunks={keep_period}: must be >= 0")
         options = ocp.CheckpointManagerOptions(
-            max_to_keep=keep,
+            max_to_keep=None if read_only else keep,
+            save_interval_steps=0 if read_only else 1,
             keep_period=keep_period or None,
             enable_async_checkpointing=False,  # the next chunk donates the state's buffers
-            cleanup_tmp_directories=True,
-            create=True,
+            cleanup_tmp_directories=not read_only,
+            create=not read_only,
+            read_only=read_only,
         )
         self._manager = ocp.CheckpointManager(pathlib.Path(directory).absolute(), options=options)
 
     def latest_step(self) -> int | None:
         return self._manager.latest_step()
+
+    def all_steps(self) -> list[int]:
+        """Every restorable step, ascending."""
+        return sorted(self._manager.all_steps())
 
     def save(self, step: int, state, host: dict) -> bool:
         args = ocp.args.Composite(

@@ -253,7 +253,8 @@ def restore_run(workdir: pathlib.Path, chunk: int | None = None):
             "(config.log.keep_period_chunks keeps past ones)"
         )
     exp = build(cfg, configs.validate(cfg))
-    ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints)
+    # read-only: a probe of a live run must not clean up the save the run has in flight
+    ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints, read_only=True)
     try:
         state, host = ckpt.restore(jax.eval_shape(exp.init_state), chunk)
     except ValueError as err:  # e.g. a creature model or config of another hebijax version

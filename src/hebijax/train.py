@@ -11,6 +11,13 @@ paper's protocol per lane and over seeds), ``report.md`` with PNG curves, and ``
 in flight, write a checkpoint and exit cleanly. Resume is exact: chunk i's key is a pure function
 of (seed, i) and the checkpoint holds the whole state.
 
+A what-if from a trained run: ``--branch_from=SRC@CHUNK`` (or ``SRC``: its latest checkpoint)
+starts a new DIR from SRC's checkpoint of that chunk, with the config given on the command line
+(it may change hyper-parameters, rewards, env options and the budget, not sizes). SRC is only
+read; its episode and metric rows up to CHUNK are copied, and ``branch.json`` records SRC, the
+chunk and every changed field. With the same seed the branch draws the same chunk keys as SRC's
+own continuation: an A/B of the changed fields on common random numbers.
+
 Several processes (hosts): with JAX_COORDINATOR_ADDRESS, JAX_NUM_PROCESSES and JAX_PROCESS_ID (or
 HEBIJAX_DISTRIBUTED=1 on a cluster JAX detects) every process runs the same command; the lanes are
 split over the devices of all of them (`hebijax.sharding`). Every process runs every chunk and
@@ -274,11 +281,13 @@ def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
     }
 
 
-def restore_run_state(ckpt, exp: Experiment, cfg, previous_budget, workdir, primary: bool):
-    """(state, host) of the latest checkpoint. A checkpoint of a smaller budget (its host item
-    says which; older ones: the budget config.json held) is restored in that budget's shapes
-    and its replay grown to this budget's (`Experiment.grow_replay`)."""
-    saved = ckpt.restore_host().get("budget_episodes", previous_budget or cfg.budget_episodes)
+def restore_run_state(
+    ckpt, exp: Experiment, cfg, previous_budget, primary: bool, step: int | None = None
+):
+    """(state, host) of checkpoint `step` (default: the latest). A checkpoint of a smaller
+    budget (its host item says which; older ones: the budget config.json held) is restored in
+    that budget's shapes and its replay grown to this budget's (`Experiment.grow_replay`)."""
+    saved = ckpt.restore_host(step).get("budget_episodes", previous_budget or cfg.budget_episodes)
     source = exp if saved == cfg.budget_episodes else exp.with_budget(saved)
     grows = source.replay_segments() != exp.replay_segments()
     if grows and jax.process_count() > 1:
@@ -290,13 +299,12 @@ def restore_run_state(ckpt, exp: Experiment, cfg, previous_budget, workdir, prim
     if jax.process_count() > 1:  # lanes of other processes: restore into the shards
         abstract = sharding.abstract_sharded(abstract, exp.mesh)
         barrier("restore")  # orbax's own syncs are collectives too
-    state, host = ckpt.restore(abstract)
+    state, host = ckpt.restore(abstract, step)
     host = {k: v for k, v in host.items() if k != "budget_episodes"}
     if grows:
         state = exp.grow_replay(state)
     state = exp.place(state)
     if primary:
-        print(f"hebijax.train: resuming {workdir} at chunk {host['chunk']}", file=sys.stderr)
         if saved != cfg.budget_episodes:
             print(
                 f"hebijax.train: budget {saved} -> {cfg.budget_episodes} episodes; replay "
@@ -306,8 +314,147 @@ def restore_run_state(ckpt, exp: Experiment, cfg, previous_budget, workdir, prim
     return state, host
 
 
-def run(cfg, built: dict, workdir: pathlib.Path) -> int:
+BRANCH_RECORD = "branch.json"
+
+
+def parse_branch(value: str) -> tuple[pathlib.Path, int | None]:
+    """--branch_from value "DIR" or "DIR@CHUNK" -> (DIR, CHUNK; None = its latest checkpoint)."""
+    directory, at, chunk = value.rpartition("@")
+    if not at:
+        return pathlib.Path(value), None
+    if not (chunk.isdigit() and directory):
+        raise ConfigError(f"--branch_from={value}: expected DIR or DIR@CHUNK (CHUNK an integer)")
+    return pathlib.Path(directory), int(chunk)
+
+
+def _flat(tree: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in tree.items():
+        out |= _flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
+    return out
+
+
+def config_changes(old: dict, new: dict) -> dict[str, dict]:
+    """{dotted field: {"from": old value, "to": new value}} for every field that differs."""
+    a, b = _flat(old), _flat(new)
+    return {
+        k: {"from": a.get(k), "to": b.get(k)}
+        for k in sorted(set(a) | set(b))
+        if a.get(k) != b.get(k)
+    }
+
+
+def _rows_up_to(path: pathlib.Path, field: str, limit: int) -> list[dict]:
+    if not path.exists():
+        return []
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line]
+    return [r for r in rows if r[field] <= limit]
+
+
+def branch_run_state(branch_from: str, exp: Experiment, cfg, workdir: pathlib.Path):
+    """(state, host, record) of another run's checkpoint, the start of a new run in `workdir`
+    whose config may differ in anything that keeps the state's shapes (hyper-parameters,
+    rewards, env options, seed, a larger budget). Reads only; `write_branch_files` then copies
+    the source's episode and metric rows up to the checkpoint (the branch's results and curves
+    continue the source's) and writes the record (source, chunk, every changed config field)
+    as `branch.json`."""
+    source, chunk = parse_branch(branch_from)
+    if jax.process_count() > 1:
+        raise ConfigError(f"--branch_from={branch_from}: branch on one process, then resume")
+    if not (source / "config.json").exists():
+        raise ConfigError(f"--branch_from={branch_from}: {source} holds no run (no config.json)")
+    defaults = json.loads(configs.base_config().to_json_best_effort())
+    source_cfg = configs.with_defaults(json.loads((source / "config.json").read_text()), defaults)
+    src = Checkpointer(source / "checkpoints", keep=1, read_only=True)
+    try:
+        steps = src.all_steps()
+        chunk = steps[-1] if chunk is None and steps else chunk
+        if chunk not in steps:
+            raise ConfigError(
+                f"--branch_from={branch_from}: no checkpoint at chunk {chunk}; kept: {steps} "
+                "(config.log.keep_period_chunks keeps past ones)"
+            )
+        try:
+            state, host = restore_run_state(
+                src, exp, cfg, source_cfg["budget_episodes"], True, chunk
+            )
+        except Exception as err:  # shapes or tree of another config: say so, keep the cause
+            raise ConfigError(
+                f"--branch_from={branch_from}: its state does not fit this config "
+                f"({str(err).splitlines()[0][:200]}); a branch may change hyper-parameters, "
+                "rewards and env options, not sizes (lanes, networks, tasks, creature)"
+            ) from err
+    finally:
+        src.close()
+    if host["chunk"] >= math.ceil(cfg.budget_episodes / cfg.chunk_episodes):
+        raise ConfigError(
+            f"--config.budget_episodes={cfg.budget_episodes}: the branch starts after "
+            f"{host['episodes']} episodes; give it a larger budget"
+        )
+    record = {
+        "from": str(source.resolve()),
+        "chunk": host["chunk"],
+        "episodes": host["episodes"],
+        "changed": config_changes(source_cfg, json.loads(cfg.to_json_best_effort())),
+    }
+    changed = ", ".join(f"{k}: {v['from']!r} -> {v['to']!r}" for k, v in record["changed"].items())
+    print(
+        f"hebijax.train: branching {source} at chunk {host['chunk']} ({host['episodes']} "
+        f"episodes) into {workdir}; changed: {changed or 'nothing'}",
+        file=sys.stderr,
+    )
+    return state, host, record
+
+
+def write_branch_files(workdir: pathlib.Path, record: dict) -> None:
+    """branch.json, and the source's episode and metric rows up to the branch point."""
+    source = pathlib.Path(record["from"])
+    copied = (
+        ("episodes.jsonl", "episode", record["episodes"]),
+        ("metrics.jsonl", "chunk", record["chunk"]),
+    )
+    for name, field, limit in copied:
+        rows = _rows_up_to(source / name, field, limit)
+        (workdir / name).write_text("".join(json.dumps(r) + "\n" for r in rows))
+    (workdir / BRANCH_RECORD).write_text(json.dumps(record, indent=2))
+
+
+def latest_checkpoint(workdir: pathlib.Path) -> int | None:
+    """The latest checkpoint step of the run in `workdir` (None: none yet), read only."""
+    if not (workdir / "checkpoints").is_dir():
+        return None
+    ckpt = Checkpointer(workdir / "checkpoints", keep=1, read_only=True)
+    try:
+        return ckpt.latest_step()
+    finally:
+        ckpt.close()
+
+
+def check_branch_record(workdir: pathlib.Path, branch_from: str | None) -> None:
+    """A resumed workdir given --branch_from must be that branch (its branch.json), so that
+    a typo does not silently resume another run."""
+    if branch_from is None:
+        return
+    source, chunk = parse_branch(branch_from)
+    path = workdir / BRANCH_RECORD
+    record = json.loads(path.read_text()) if path.exists() else None
+    if record is None or record["from"] != str(source.resolve()):
+        was = "not a branch" if record is None else f"branched from {record['from']}"
+        raise ConfigError(
+            f"--branch_from={branch_from}: --workdir={workdir} already holds a run ({was}); "
+            "drop --branch_from to resume it, or use another workdir"
+        )
+    if chunk is not None and chunk != record["chunk"]:
+        raise ConfigError(
+            f"--branch_from={branch_from}: --workdir={workdir} was branched at chunk "
+            f"{record['chunk']}; drop --branch_from to resume it, or use another workdir"
+        )
+
+
+def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None) -> int:
     """The host loop: chunks, logs, results, checkpoints, clean stop. Returns the exit code.
+    `branch_from` ("DIR" or "DIR@CHUNK") starts a new workdir from another run's checkpoint
+    (`branch_run_state`).
 
     On several processes every one runs this loop in lock step (the chunk, the gathers of its
     records, the stop vote and the checkpoint saves are collectives); only process 0 writes."""
@@ -319,9 +466,6 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
         )
     exp = build(cfg, built | {"creature": process_local_creature(built["creature"])})
     previous_budget = prepare_workdir(workdir, cfg, write=False)  # every process alike
-    barrier("checked-workdir")  # ... before process 0 (re)writes config.json
-    if primary:
-        prepare_workdir(workdir, cfg)
     # Warp's kernels are FFI calls registered at run time: not trusted to a cached program.
     cache = enable_compile_cache() if cfg.get("physics_impl", "jax") == "jax" else None
     if cache and primary:
@@ -329,11 +473,27 @@ def run(cfg, built: dict, workdir: pathlib.Path) -> int:
             f"hebijax.train: compile cache {cache} (off: JAX_COMPILATION_CACHE_DIR=)",
             file=sys.stderr,
         )
+    # a branch is read (and refused) before anything is written to the new workdir
+    branch = None
+    if branch_from is not None and latest_checkpoint(workdir) is None:
+        branch = branch_run_state(branch_from, exp, cfg, workdir)
+    barrier("checked-workdir")  # ... before process 0 (re)writes config.json
+    if primary:
+        prepare_workdir(workdir, cfg)
     ckpt = Checkpointer(
         workdir / "checkpoints", cfg.log.keep_checkpoints, cfg.log.keep_period_chunks
     )
     if ckpt.latest_step() is not None:
-        state, host = restore_run_state(ckpt, exp, cfg, previous_budget, workdir, primary)
+        check_branch_record(workdir, branch_from)
+        if primary:
+            print(
+                f"hebijax.train: resuming {workdir} at chunk {ckpt.latest_step()}", file=sys.stderr
+            )
+        state, host = restore_run_state(ckpt, exp, cfg, previous_budget, primary)
+    elif branch is not None:
+        state, host, record = branch
+        write_branch_files(workdir, record)
+        ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
     rows = load_episode_rows(workdir, host["episodes"]) if primary else []
@@ -454,14 +614,18 @@ def parse_and_validate(argv: Sequence[str]):
     workdir = flags.pop("workdir", None)
     if not workdir:
         raise ConfigError("--workdir=DIR is required")
+    branch_from = flags.pop("branch_from", None)
+    if branch_from is not None:
+        parse_branch(branch_from)
     if flags:
         raise ConfigError(
-            f"unknown flags {sorted(flags)}; allowed: --config, --config.<field>, --workdir"
+            f"unknown flags {sorted(flags)}; allowed: --config, --config.<field>, --workdir, "
+            "--branch_from"
         )
     cfg = load_experiment(spec)
     apply_overrides(cfg, overrides)
     built = configs.validate(cfg)
-    return cfg, built, pathlib.Path(workdir)
+    return cfg, built, pathlib.Path(workdir), branch_from
 
 
 def cli(argv: Sequence[str] | None = None) -> int:
@@ -473,8 +637,8 @@ def cli(argv: Sequence[str] | None = None) -> int:
         print(f"hebijax.train: error: {err}", file=sys.stderr)
         return 2
     try:
-        cfg, built, workdir = parse_and_validate(argv)
-        return run(cfg, built, workdir)
+        cfg, built, workdir, branch_from = parse_and_validate(argv)
+        return run(cfg, built, workdir, branch_from)
     except ConfigError as err:
         print(f"hebijax.train: error: {err}", file=sys.stderr)
         return 2
