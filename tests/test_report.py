@@ -189,3 +189,28 @@ def test_robot_plot_reads_env_metrics(tmp_path):
     text = report.make_report([a], tmp_path / "rep" / "report.md")
     assert "## Actuators and reward terms per chunk" in text
     assert (tmp_path / "rep" / "daisy4_single_task_robot_a.png").is_file()
+
+
+def test_a_branched_run_says_where_it_left_its_source(tmp_path):
+    src = _fake_run(tmp_path, "src", "daisy4", "walk_forward")
+    b = _fake_run(tmp_path, "fast", "daisy4", "walk_forward")
+    changed = {"env.max_speed_scale": {"from": 1.0, "to": 1.5}}
+    record = {"from": str(src), "chunk": 40, "episodes": 40, "changed": changed}
+    (b / "branch.json").write_text(json.dumps(record))
+    run = report.load_run(b)
+    assert report.branch_note(run) == (
+        "branched from src after 40 episodes (changed: env.max_speed_scale=1.5)"
+    )
+    assert report.branch_note(report.load_run(src)) is None
+    text = report.make_report([src, b], tmp_path / "rep" / "report.md")
+    assert "\n\n- fast: branched from src after 40 episodes" in text
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    report.mark_branch(ax, run)
+    assert [line.get_xdata()[0] for line in ax.get_lines()] == [40.5]
+    plt.close(fig)

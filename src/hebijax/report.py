@@ -32,6 +32,7 @@ class Run:
     config: dict
     results: dict
     episodes: list[dict]
+    branch: dict | None = None  # branch.json of a `hebijax.train --branch_from` run
 
     @property
     def creature(self) -> str:
@@ -71,7 +72,25 @@ def load_run(path: pathlib.Path) -> Run:
         config=json.loads((path / "config.json").read_text()),
         results=json.loads((path / "results.json").read_text()),
         episodes=episodes,
+        branch=json.loads((path / "branch.json").read_text())
+        if (path / "branch.json").exists()
+        else None,
     )
+
+
+def branch_note(run: Run) -> str | None:
+    """ "branched from SRC after N episodes (changed: field=value, ...)", or None."""
+    if run.branch is None:
+        return None
+    changed = ", ".join(f"{k}={v['to']}" for k, v in run.branch["changed"].items()) or "nothing"
+    source = pathlib.Path(run.branch["from"]).name
+    return f"branched from {source} after {run.branch['episodes']} episodes (changed: {changed})"
+
+
+def mark_branch(ax, run: Run) -> None:
+    """A dotted vertical line where a branched run leaves its source."""
+    if run.branch is not None:
+        ax.axvline(run.branch["episodes"] + 0.5, color="0.4", ls=":", lw=1, label="branch")
 
 
 def _fmt_ours(value: float | None) -> str:
@@ -247,6 +266,7 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
         ref = paper.paper_episodes(run.creature, task) if run.family == "single_task" else None
         if ref is not None:
             ax.axvline(paper.paper_upper_bound(ref), color="k", ls="--", lw=1, label="paper")
+        mark_branch(ax, run)
         ax.set(
             xlabel="episode",
             ylabel="first-sequence return",
@@ -406,6 +426,7 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
         ax.set_ylabel(key, fontsize=7)
         if key in LOG_PANELS:
             ax.set_yscale("log")
+        mark_branch(ax, run)
     axes_list[-1].set_xlabel("episode")
     axes_list[0].set_title(f"{run.creature} {','.join(run.tasks)}: learner diagnostics", fontsize=8)
     if len(panels[0][1]) <= 12:
@@ -456,6 +477,7 @@ def plot_env_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None
         for lane, pts in series.items():  # a lane keeps its colour in every panel
             ax.plot(*zip(*pts, strict=True), lw=1, color=f"C{lane % 10}", label=f"lane {lane}")
         ax.set_ylabel(key.removeprefix("reward/"), fontsize=7)
+        mark_branch(ax, run)
     axes[-1, 0].set_xlabel("episode")
     axes[0, 0].set_title(f"{run.creature} {','.join(run.tasks)}: robot per chunk", fontsize=8)
     if len(panels[0][1]) <= 12:
@@ -494,6 +516,8 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
             f"| {r.path.name} | {r.creature} | {tasks} | {agg['num_seeds']} "
             f"| {agg['num_episodes']} |"
         )
+    branches = [f"- {r.path.name}: {branch_note(r)}" for r in runs if r.branch is not None]
+    text += ["", *branches] if branches else []
     text += ["", "## Learning curves", ""]
     for r in runs:
         for png in plot_curves(r, out.parent):
