@@ -214,3 +214,29 @@ def test_a_branched_run_says_where_it_left_its_source(tmp_path):
     report.mark_branch(ax, run)
     assert [line.get_xdata()[0] for line in ax.get_lines()] == [40.5]
     plt.close(fig)
+
+
+def test_branch_table_sets_a_branch_beside_its_source_after_the_branch_point(tmp_path):
+    src = _fake_run(tmp_path, "src", "daisy4", "walk_forward", reach_at=30)
+    b = _fake_run(tmp_path, "fast", "daisy4", "walk_forward")
+    rows = [json.loads(x) for x in (src / "episodes.jsonl").read_text().splitlines()]
+    for row in rows:  # after episode 40: faster (0.5 m/s), +100 return, never passed
+        if row["episode"] > 40:
+            seq = row["sequences"][0]
+            seq.update(metric=0.5, reward=seq["reward"] + 100, success=False)
+    (b / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    changed = {"env.max_speed_scale": {"from": 1.0, "to": 1.5}}
+    record = {"from": "/elsewhere/src", "chunk": 40, "episodes": 40, "changed": changed}
+    (b / "branch.json").write_text(json.dumps(record))
+    runs = [report.load_run(d) for d in (src, b)]
+    assert report.branch_source(runs[1], runs) is runs[0]  # by content, not by path
+    assert report.branch_source(runs[0], runs) is None
+    table = report.table_branches(runs)
+    # episodes 41-60, 2 lanes: source 0.3 m/s, mean return (41 + ... + 60) / 20 = 50.5, 40 of
+    # 40 passed (success from episode 21); branch 0.5 m/s, 150.5, none passed
+    row = "| fast (env.max_speed_scale=1.5) | src | walk_forward | 41-60 | 0.300 / 0.500 "
+    assert row + "| 50.5 / 150.5 | 40/40 / 0/40 |" in table
+    assert report.table_branches(runs[:1]) == ""
+    assert "### Branches beside their sources" in report.make_report(
+        runs and [src, b], tmp_path / "r.md"
+    )

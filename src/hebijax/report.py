@@ -294,17 +294,22 @@ def _cells(run: Run) -> list[tuple[str, str, list[int]]]:
     return [(task, arm, lanes) for (task, arm), lanes in cells.items()]
 
 
+def first_sequence_records(run: Run, task: str, lanes: Sequence[int]) -> list:
+    """The `evaluate.SequenceRecord`s of `task`'s first sequences on `lanes`."""
+    rows = [r for r in run.episodes if r["lane"] in set(lanes)]
+    return [
+        rec
+        for lane in lanes
+        for rec in evaluate.first_sequences(evaluate.records_from_rows(rows, lane), task)
+    ]
+
+
 def failure_blocks(run: Run, task: str, lanes: Sequence[int], blocks: int = 4) -> list[dict]:
     """`evaluate.failure_counts` of `task`'s first sequences on `lanes`, in `blocks` equal spans
     of the run's episodes, with their mean metric and mean return:
     [{"episodes": (first, last), "metric": m, "return": r, mode: count, ...}, ...]."""
     steps = run.config["env"]["sequence_steps"]
-    rows = [r for r in run.episodes if r["lane"] in set(lanes)]
-    records = [
-        rec
-        for lane in lanes
-        for rec in evaluate.first_sequences(evaluate.records_from_rows(rows, lane), task)
-    ]
+    records = first_sequence_records(run, task, lanes)
     last = max((r.episode for r in records), default=0)
     edges = [round(i * last / blocks) for i in range(blocks + 1)]
     out = []
@@ -354,6 +359,64 @@ def table_failures(runs: Sequence[Run]) -> str:
                 means = f"{b['metric']:.3f} | {b['return']:.1f}"
                 lines.append(
                     f"| {r.path.name} | {name} | {first}-{last} | {total} | {means} | {counts} |"
+                )
+                n += 1
+    return "\n".join(lines) + "\n" if n else ""
+
+
+def branch_source(run: Run, runs: Sequence[Run]) -> Run | None:
+    """The run among `runs` that `run` was branched from (`hebijax.train --branch_from`): the
+    one, run past the branch point, whose episode rows up to it are the rows the branch copied.
+    Matched by content, so a source copied elsewhere (docs/results) is found too."""
+    if run.branch is None:
+        return None
+    n = run.branch["episodes"]
+    head = [e for e in run.episodes if e["episode"] <= n]
+    for other in runs:
+        if other is run or max((e["episode"] for e in other.episodes), default=0) <= n:
+            continue
+        if [e for e in other.episodes if e["episode"] <= n] == head:
+            return other
+    return None
+
+
+def _window_means(records: list, lo: int, hi: int) -> tuple[float, float, int, int]:
+    span = [r for r in records if lo < r.episode <= hi]
+    n = max(len(span), 1)
+    metric, ret = sum(r.metric for r in span) / n, sum(r.reward for r in span) / n
+    return metric, ret, sum(r.success for r in span), len(span)
+
+
+def table_branches(runs: Sequence[Run], window: int = 20) -> str:
+    """Each branch beside its source (among `runs`), from the branch point on, in windows of
+    `window` episodes that both runs completed: the A/B of the branch's changed fields."""
+    lines = [
+        "### Branches beside their sources (first sequences after the branch point)",
+        "",
+        f"mean metric: {METRIC_HELP}; passed: first sequences that met the task's criterion.",
+        "",
+        "| branch (changed) | source | task | episodes | mean metric: source / branch "
+        "| mean return: source / branch | passed: source / branch |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    n = 0
+    for r in runs:
+        src = branch_source(r, runs)
+        if src is None:
+            continue
+        start = r.branch["episodes"]
+        changed = ", ".join(f"{k}={v['to']}" for k, v in r.branch["changed"].items()) or "—"
+        for task, arm, lanes in _cells(r):
+            a, b = (first_sequence_records(x, task, lanes) for x in (src, r))
+            end = min(max((x.episode for x in recs), default=0) for recs in (a, b))
+            name = f"{task} [{arm}]" if arm else task
+            for lo in range(start, end, window):
+                hi = min(lo + window, end)
+                ma, ra, pa, na = _window_means(a, lo, hi)
+                mb, rb, pb, nb = _window_means(b, lo, hi)
+                lines.append(
+                    f"| {r.path.name} ({changed}) | {src.path.name} | {name} | {lo + 1}-{hi} "
+                    f"| {ma:.3f} / {mb:.3f} | {ra:.1f} / {rb:.1f} | {pa}/{na} / {pb}/{nb} |"
                 )
                 n += 1
     return "\n".join(lines) + "\n" if n else ""
@@ -493,7 +556,7 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     runs = [load_run(pathlib.Path(d)) for d in run_dirs]
     out.parent.mkdir(parents=True, exist_ok=True)
     sections = [table1(runs), table_multi(runs), table_reach(runs), table_terrain(runs)]
-    sections.append(table_failures(runs))
+    sections += [table_failures(runs), table_branches(runs)]
     text = [
         "# hebijax results beside the paper (Hafner et al. 2020)",
         "",
