@@ -16,7 +16,10 @@ starts a new DIR from SRC's checkpoint of that chunk, with the config given on t
 (it may change hyper-parameters, rewards, env options and the budget, not sizes). SRC is only
 read; its episode and metric rows up to CHUNK are copied, and ``branch.json`` records SRC, the
 chunk and every changed field. With the same seed the branch draws the same chunk keys as SRC's
-own continuation: an A/B of the changed fields on common random numbers.
+own continuation: an A/B of the changed fields on common random numbers. Checkpoints fall on
+episode ends, after the env's reset, so what an env option sets at reset (actuator parameters,
+pedestal heights, randomised scales) takes effect from the branch's second episode; per-step
+options (reward readings, noise) and agent fields take effect at once.
 
 Several processes (hosts): with JAX_COORDINATOR_ADDRESS, JAX_NUM_PROCESSES and JAX_PROCESS_ID (or
 HEBIJAX_DISTRIBUTED=1 on a cluster JAX detects) every process runs the same command; the lanes are
