@@ -343,7 +343,7 @@ def test_keep_period_keeps_past_checkpoints_beside_the_latest(tmp_path):
         Checkpointer(tmp_path, keep=2, keep_period=-1)
 
 
-def test_read_only_checkpointer_restores_any_step_and_leaves_the_directory_alone(tmp_path):
+def test_read_only_checkpointer_restores_any_step_and_leaves_the_directory_alone(tmp_path, caplog):
     ckpt = Checkpointer(tmp_path, keep=5)
     for step in (2, 4):
         ckpt.save(step, {"n": np.asarray(step)}, {"chunk": step})
@@ -351,7 +351,9 @@ def test_read_only_checkpointer_restores_any_step_and_leaves_the_directory_alone
     stray = tmp_path / "6.orbax-checkpoint-tmp"  # a save in flight by the run being read
     stray.mkdir()
     before = sorted(p.name for p in tmp_path.iterdir())
-    reader = Checkpointer(tmp_path, keep=1, read_only=True)
+    with caplog.at_level("WARNING"):
+        reader = Checkpointer(tmp_path, keep=1, read_only=True)
+    assert not [r for r in caplog.records if "read only" in r.getMessage()]  # orbax's notice
     assert reader.all_steps() == [2, 4]
     state, host = reader.restore({"n": jax.ShapeDtypeStruct((), np.int64)}, 2)
     reader.close()

@@ -15,6 +15,8 @@ process then reads only its own shards.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import pathlib
 
 import jax
@@ -129,6 +131,23 @@ def _is_sharded_target(abstract_state) -> bool:
     return given > 0
 
 
+class _DropReadOnlyNotice(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not str(record.msg).startswith("Given directory is read only")
+
+
+@contextlib.contextmanager
+def _quiet_read_only_notice():
+    """orbax warns "Given directory is read only" for every read-only manager: a probe or a
+    branch would print it on every run for a choice made on purpose. Dropped while one opens."""
+    log, drop = logging.getLogger("absl"), _DropReadOnlyNotice()
+    log.addFilter(drop)
+    try:
+        yield
+    finally:
+        log.removeFilter(drop)
+
+
 class Checkpointer:
     """Atomic, synchronous checkpoints of (state, host counters) per step (a chunk).
 
@@ -152,7 +171,10 @@ class Checkpointer:
             create=not read_only,
             read_only=read_only,
         )
-        self._manager = ocp.CheckpointManager(pathlib.Path(directory).absolute(), options=options)
+        with _quiet_read_only_notice():
+            self._manager = ocp.CheckpointManager(
+                pathlib.Path(directory).absolute(), options=options
+            )
 
     def latest_step(self) -> int | None:
         return self._manager.latest_step()
