@@ -204,6 +204,7 @@ def test_a_branched_run_says_where_it_left_its_source(tmp_path):
     assert report.branch_note(report.load_run(src)) is None
     text = report.make_report([src, b], tmp_path / "rep" / "report.md")
     assert "\n\n- fast: branched from src after 40 episodes" in text
+    assert "25 / 160 (0.16x); 25 / 160 (0.16x) [branch]" in text  # not an independent seed
 
     import matplotlib
 

@@ -126,7 +126,8 @@ def _arm_cells(run: Run, task: str, ref) -> list[str]:
     for arm, agg in arm_aggregates(run):
         a = agg["tasks"].get(task)
         if a:
-            cells.append(cell(a["episodes_to_threshold"], ref) + (f" [{arm}]" if arm else ""))
+            tags = ([arm] if arm else []) + (["branch"] if run.branch is not None else [])
+            cells.append(cell(a["episodes_to_threshold"], ref) + "".join(f" [{t}]" for t in tags))
     return cells
 
 
@@ -166,7 +167,9 @@ def table1(runs: Sequence[Run]) -> str:
         lines += [
             "",
             "Cells with several values (`;`): one per run, in the order of the Runs table, and "
-            "one per arm (`[arm]`, config.arms: the same seeds, one trust-region setting each).",
+            "one per arm (`[arm]`, config.arms: the same seeds, one trust-region setting each). "
+            "`[branch]`: a run branched from another (`--branch_from`), whose episodes up to "
+            "the branch point are its source's, so not an independent seed.",
         ]
     return "\n".join(lines) + "\n"
 
