@@ -190,6 +190,8 @@ def _actuator_params(creature, config: EnvConfig, key) -> act.ActuatorParams:
     k_a, k_t = jax.random.split(key)
     s_a = _uniform(k_a, r.actuator, (spec.act_dim,))
     s_t = _uniform(k_t, r.thermal, (spec.act_dim,))
+    if config.max_speed_scale != 1.0:  # the default traces the same program as before
+        p = p.replace(max_speed=p.max_speed * config.max_speed_scale)
     return p.replace(
         spring_k=p.spring_k * s_a,
         rotor_inertia=p.rotor_inertia * s_a,
@@ -201,7 +203,6 @@ def _actuator_params(creature, config: EnvConfig, key) -> act.ActuatorParams:
         c_w=p.c_w * s_t,
         c_h=p.c_h * s_t,
         c_b=p.c_b * s_t,
-        max_speed=p.max_speed * config.max_speed_scale,
     )
 
 
