@@ -222,3 +222,15 @@ class Checkpointer:
 
     def close(self) -> None:
         self._manager.close()
+
+
+def kept_steps(directory: pathlib.Path) -> list[int]:
+    """The restorable checkpoint steps in `directory`, ascending ([] if none or no directory).
+    Read only: safe on a run that is saving."""
+    if not pathlib.Path(directory).is_dir():
+        return []
+    ckpt = Checkpointer(directory, keep=1, read_only=True)
+    try:
+        return ckpt.all_steps()
+    finally:
+        ckpt.close()

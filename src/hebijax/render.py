@@ -228,8 +228,10 @@ def probe_lane(
 
 def _kept_chunks(workdir: pathlib.Path) -> list[int]:
     """The chunks whose checkpoints the run kept, ascending; RenderError if none."""
+    from hebijax.checkpoint import kept_steps
+
     ckpt = workdir / "checkpoints"
-    kept = sorted(int(p.name) for p in ckpt.iterdir() if p.name.isdigit()) if ckpt.is_dir() else []
+    kept = kept_steps(ckpt)
     if not kept:
         raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>)")
     return kept

@@ -46,7 +46,7 @@ import jax
 import numpy as np
 
 from hebijax import configs, evaluate, sharding
-from hebijax.checkpoint import Checkpointer
+from hebijax.checkpoint import Checkpointer, kept_steps
 from hebijax.config import ConfigError, apply_overrides, load_experiment, split_cli
 from hebijax.experiment import Experiment, build, sequence_records
 from hebijax.sacx.agent import WallClockPacer
@@ -422,17 +422,6 @@ def write_branch_files(workdir: pathlib.Path, record: dict) -> None:
     (workdir / BRANCH_RECORD).write_text(json.dumps(record, indent=2))
 
 
-def latest_checkpoint(workdir: pathlib.Path) -> int | None:
-    """The latest checkpoint step of the run in `workdir` (None: none yet), read only."""
-    if not (workdir / "checkpoints").is_dir():
-        return None
-    ckpt = Checkpointer(workdir / "checkpoints", keep=1, read_only=True)
-    try:
-        return ckpt.latest_step()
-    finally:
-        ckpt.close()
-
-
 def check_branch_record(workdir: pathlib.Path, branch_from: str | None) -> None:
     """A resumed workdir given --branch_from must be that branch (its branch.json), so that
     a typo does not silently resume another run."""
@@ -478,7 +467,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         )
     # a branch is read (and refused) before anything is written to the new workdir
     branch = None
-    if branch_from is not None and latest_checkpoint(workdir) is None:
+    if branch_from is not None and not kept_steps(workdir / "checkpoints"):
         branch = branch_run_state(branch_from, exp, cfg, workdir)
     barrier("checked-workdir")  # ... before process 0 (re)writes config.json
     if primary:
