@@ -21,7 +21,7 @@ import argparse
 
 import numpy as np
 
-from hebijax.creatures import joint_kind
+from hebijax.creatures import joint_kind, parse_action_ranges
 
 
 def _parse_kind_values(items: list[str], flag: str, counts: tuple[int, ...], expected: str):
@@ -48,9 +48,7 @@ def parse_offsets(items: list[str], flag: str = "--action") -> dict[str, float]:
 def parse_ranges(items: list[str], flag: str = "--range") -> dict[str, float | tuple[float, float]]:
     """["knee=0.6", "hip=0.2:0.5"] -> {"knee": 0.6, "hip": (0.2, 0.5)}: one range either way, or
     STRAIGHTEN:FOLD rad (`creatures.with_action_range`); ValueError names the bad item and flag."""
-    expected = "KIND=RAD or KIND=RAD:RAD, e.g. knee=0.2:0.5"
-    parsed = _parse_kind_values(items, flag, (1, 2), expected)
-    return {k: v if len(v) == 2 else v[0] for k, v in parsed.items()}
+    return parse_action_ranges(",".join(items), flag)
 
 
 def add_range_argument(parser) -> None:

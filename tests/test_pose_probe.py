@@ -76,7 +76,7 @@ def test_parse_ranges_one_or_straighten_fold():
     assert got == {"knee": 0.6, "hip": (0.2, 0.5)}
     assert probe.range_label(got) == " knee ±0.6 hip 0.2:0.5"
     for bad in ("knee", "knee=a", "knee=0.1:0.2:0.3"):
-        with pytest.raises(ValueError, match="KIND=RAD:RAD"):
+        with pytest.raises(ValueError, match="--range=.*expected KIND=RAD or KIND=STRAIGHTEN:FOLD"):
             probe.parse_ranges([bad])
 
 

@@ -283,3 +283,28 @@ def test_cli_chunk_renders_a_kept_past_checkpoint(tiny_run, tmp_path, capsys):
     assert np.abs(sheets[kept[0]] - sheets[kept[-1]]).max() > 0
     assert render.main([*base, "--out", str(tmp_path / "x.png"), "--chunk", "999"]) == 2
     assert f"after chunk 999; kept: {kept}" in _one_line_error(capsys)
+
+
+def test_restore_what_if_sets_config_fields_on_the_trained_state(tiny_run, capsys):
+    what_if = [("action_ranges", "base=0.6"), ("env.max_speed_scale", "1.5")]
+    exp, state, host = render.restore_run(tiny_run, None, what_if)
+    _, state0, host0 = render.restore_run(tiny_run)
+    assert host == host0
+    for got, want in zip(
+        jax.tree.leaves(state.policy), jax.tree.leaves(state0.policy), strict=True
+    ):
+        np.testing.assert_array_equal(got, want)  # the same trained parameters ...
+    spec = exp.creature.spec  # ... under the changed fields
+    base = [i for i, n in enumerate(spec.joint_names) if n.endswith("_base")]
+    assert [spec.action_low[i] for i in base] == [-0.6] * 4
+    assert exp.env_config.max_speed_scale == 1.5
+    argv = [str(tiny_run), "--task", TASK, "--what-if", "env.max_speed_scale=1.5"]
+    render.probe_lane(argv, "actuator_probe", "")
+    assert "what-if: config.env.max_speed_scale=1.5" in capsys.readouterr().out
+    for bad, message in (
+        ("max_speed_scale=1.5", r"^actuator_probe: config.max_speed_scale: unknown field"),
+        ("env.max_speed_scale", r"^actuator_probe: --what-if='env.max_speed_scale': expected"),
+        ("action_ranges=knee=1", r"^actuator_probe: config.action_ranges='knee=1': .*kinds"),
+    ):
+        with pytest.raises(SystemExit, match=message):
+            render.probe_lane([*argv[:3], "--what-if", bad], "actuator_probe", "")

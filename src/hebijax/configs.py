@@ -63,6 +63,11 @@ def base_config() -> ml_collections.ConfigDict:
     c.variant = ""  # e.g. "sac_q" / "baseline" (reach_target), "single" / "multi" (skates)
     c.creature = "daisy4"
     c.terrain = "flat"  # "flat" | "pedestals"
+    # What-if action ranges, not the shipped design: "KIND=RAD,KIND=STRAIGHTEN:FOLD" sets every
+    # joint of that kind (the joint name's last '_' part) to [-RAD, RAD] about its default pose,
+    # or RAD toward straight and RAD toward folded (creatures.with_action_range), e.g.
+    # "base=0.6". "" keeps the creature's own ranges (creatures/zoo.py, [E] estimates).
+    c.action_ranges = ""
     c.tasks = "stand_upright"  # comma-separated task names; SAC-Q's main task is the last
     c.h_lift = 0.05  # m: r_lift = min(1, h / h_lift); 1.0 is the paper's literal min(1, h)
     c.seed = 0
@@ -224,6 +229,23 @@ def parse_arms(text: str, agent_cfg) -> tuple[tuple[str, typing.Any], ...]:
     return tuple(arms)
 
 
+def _with_action_ranges(creature, text: str):
+    """The creature with config.action_ranges applied ("" -> unchanged); ConfigError names the
+    field, the bad item, and the creature's joint kinds."""
+    from hebijax import creatures
+
+    try:
+        ranges = creatures.parse_action_ranges(text, "config.action_ranges")
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+    if not ranges:
+        return creature
+    try:
+        return creatures.with_action_range(creature, ranges)
+    except ValueError as err:
+        raise ConfigError(f"config.action_ranges={text!r}: {err}") from None
+
+
 def validate(cfg) -> dict:
     """Check every field; returns the built pieces: creature, tasks, env and agent configs."""
     from hebijax import creatures, tasks
@@ -250,6 +272,7 @@ def validate(cfg) -> dict:
         _int_at_least(cfg, name)
     _int_at_least(cfg, "log.keep_period_chunks", 0)
     creature = creatures.load(cfg.creature, terrain=cfg.terrain)
+    creature = _with_action_ranges(creature, cfg.action_ranges)
     impl = cfg.get("physics_impl", "jax")
     if impl not in creatures.PHYSICS_IMPLS:
         raise ConfigError(f"config.physics_impl={impl!r}: allowed {creatures.PHYSICS_IMPLS}")

@@ -37,6 +37,9 @@ import pathlib
 import shutil
 import subprocess
 import sys
+from collections.abc import Sequence
+
+from hebijax.config import ConfigError, apply_overrides
 
 BACKENDS = ("egl", "osmesa")
 _PROBE = "import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()"
@@ -172,15 +175,19 @@ def _check_lane(workdir: pathlib.Path, cfg: dict, task: str, lane: int | None) -
 
 
 def restore_lane(
-    workdir: pathlib.Path, task: str, lane: int | None = None, chunk: int | None = None
+    workdir: pathlib.Path,
+    task: str,
+    lane: int | None = None,
+    chunk: int | None = None,
+    what_if: Sequence[tuple[str, str]] = (),
 ):
     """(Experiment, lane's policy parameters, host counters, lane) of a run's checkpoint after
     `chunk` (None: the latest), for the probes: `lane` (None: the first that learns `task`) must
     learn `task`; RenderError naming the run's tasks or lanes otherwise, before anything is
-    built."""
+    built. `what_if` as in `restore_run`."""
     workdir = pathlib.Path(workdir)
     lane = _check_lane(workdir, _read_config(workdir), task, lane)
-    exp, state, host = restore_run(workdir, chunk)
+    exp, state, host = restore_run(workdir, chunk, what_if)
     return exp, lane_policy(state, lane), host, lane
 
 
@@ -217,13 +224,34 @@ def probe_lane(
     p.add_argument("--lane", type=int, default=None, help="default: the first that learns --task")
     _add_chunk_argument(p)
     p.add_argument("--episodes", type=int, default=episodes, help="reset keys 0..episodes-1")
+    p.add_argument(
+        "--what-if",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="run the policy under a changed config field, e.g. env.max_speed_scale=1.5 or "
+        "action_ranges=base=0.6 (repeatable; not one that changes the state's shapes)",
+    )
     args = p.parse_args(argv)
     try:
-        exp, policy, host, lane = restore_lane(args.workdir, args.task, args.lane, args.chunk)
-    except RenderError as err:
+        what_if = [parse_what_if(item) for item in args.what_if]
+        exp, policy, host, lane = restore_lane(
+            args.workdir, args.task, args.lane, args.chunk, what_if
+        )
+    except (RenderError, ConfigError) as err:
         raise SystemExit(f"{prog}: {err}") from None
     print(f"{args.workdir}: lane {lane}, {args.task}, checkpoint after {host['episodes']} episodes")
+    for field, value in what_if:
+        print(f"what-if: config.{field}={value} (the run trained with its config.json)")
     return args, exp, policy, host, lane
+
+
+def parse_what_if(item: str) -> tuple[str, str]:
+    """--what-if "FIELD=VALUE" -> (FIELD, VALUE), split at the first '='; RenderError if none."""
+    field, eq, value = item.partition("=")
+    if not (eq and field.strip()):
+        raise RenderError(f"--what-if={item!r}: expected FIELD=VALUE, e.g. env.max_speed_scale=1.5")
+    return field.strip(), value
 
 
 def _kept_chunks(workdir: pathlib.Path) -> list[int]:
@@ -237,10 +265,14 @@ def _kept_chunks(workdir: pathlib.Path) -> list[int]:
     return kept
 
 
-def restore_run(workdir: pathlib.Path, chunk: int | None = None):
+def restore_run(
+    workdir: pathlib.Path, chunk: int | None = None, what_if: Sequence[tuple[str, str]] = ()
+):
     """(Experiment, TrainState of every lane [E, ...], host counters) of the checkpoint after
-    `chunk` (None: the latest), rebuilt from the run's config.json as `hebijax.train` builds it.
-    RenderError listing the kept chunks if `chunk` was not kept."""
+    `chunk` (None: the latest), rebuilt from the run's config.json as `hebijax.train` builds it,
+    with the (field, value) pairs of `what_if` set on that config first (`config.apply_overrides`:
+    a probe of the trained policy under another env option or action range). RenderError listing
+    the kept chunks if `chunk` was not kept; ConfigError for a bad what-if."""
     import jax
 
     from hebijax import configs
@@ -248,6 +280,7 @@ def restore_run(workdir: pathlib.Path, chunk: int | None = None):
     from hebijax.experiment import build
 
     cfg = configs.saved_config(_read_config(workdir))
+    apply_overrides(cfg, what_if)
     kept = _kept_chunks(workdir)
     if chunk is not None and chunk not in kept:
         raise RenderError(

@@ -32,6 +32,7 @@ __all__ = [
     "load",
     "names",
     "joint_kind",
+    "parse_action_ranges",
     "with_action_range",
     "with_physics",
     "with_physics_impl",
@@ -202,6 +203,28 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
 def joint_kind(name: str) -> str:
     """The joint kind of a joint name: its last '_' part ('lf_knee' -> 'knee')."""
     return name.rsplit("_", 1)[-1]
+
+
+def parse_action_ranges(text: str, field: str = "action_ranges") -> dict:
+    """ "base=0.6, knee=0.2:0.5" -> {"base": 0.6, "knee": (0.2, 0.5)}: each joint kind's range
+    about the default, ±RAD or STRAIGHTEN:FOLD rad (`with_action_range`); "" -> {}. A bad item
+    raises ValueError naming it and `field`."""
+    out = {}
+    for item in (i.strip() for i in text.split(",")):
+        if not item:
+            continue
+        kind, sep, value = item.partition("=")
+        try:
+            parts = tuple(float(v) for v in value.split(":"))
+        except ValueError:
+            parts = ()
+        if not (sep and kind.strip() and len(parts) in (1, 2)):
+            raise ValueError(
+                f"{field}={text!r}: item {item!r}; expected KIND=RAD or KIND=STRAIGHTEN:FOLD, "
+                "e.g. base=0.6,knee=0.2:0.5"
+            )
+        out[kind.strip()] = parts if len(parts) == 2 else parts[0]
+    return out
 
 
 def with_action_range(

@@ -579,8 +579,8 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         "kl_std_to_target": aux_pi["kl_std_to_target"],
         "kl_mean_weight": used_kl_weight[0],  # the weights this update's loss used
         "kl_std_weight": used_kl_weight[1],
-        "policy_grad_norm": optax.global_norm(grad_pi),
-        "critic_grad_norm": optax.global_norm(grad_q),
+        "policy_grad_norm": optax.tree.norm(grad_pi),
+        "critic_grad_norm": optax.tree.norm(grad_q),
     }
     return st, metrics
 
