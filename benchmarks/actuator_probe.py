@@ -15,6 +15,13 @@ it prints:
   `at speed`: the share of joint-steps at 0.9 of it or above (the motor model fades torque there),
 - `at clamp`: the share whose position loop asks for its clamp, |kp·(p̄ − q)| >= clamp,
 - `track`: the mean |p̄ − q| (rad), and `T_w max` (°C).
+Per sequence and foot it also prints how the feet meet the floor: `down`, the share of steps the
+foot is down (within 5 mm of its lowest height in the episode, as `stance_probe.py`; the duty
+factor of a stepping foot), `v down`, the mean speed of a down foot along the torso's heading
+(m/s; ~0 for a planted foot, negative when it slides back under a push), and `drag`, the share
+of its down steps on which it moves forward faster than 0.1 m/s (a swing that scuffs the floor
+instead of lifting clear). Foot speeds are differences of the foot's position between control
+steps.
 A role whose joints sit at their action bound most of the time is bounded by the action range
 (its δ values are estimates, `creatures/zoo.py`); one at its speed or clamp, by the actuator.
 Sampling is per control step (25 ms), so speeds between steps are not seen and frequencies above
@@ -33,6 +40,8 @@ from __future__ import annotations
 import numpy as np
 
 AT_SPEED = 0.9  # share of the max speed from which a joint-step counts as at speed
+DOWN_M = 0.005  # a foot is down within 5 mm of its lowest height in the episode (stance_probe)
+DRAG_SPEED = 0.1  # m/s: a down foot moving forward faster than this is dragged, not planted
 
 
 def joint_role(name: str) -> str:
@@ -83,10 +92,47 @@ def role_summary(
     }
 
 
+def foot_summary(
+    height: np.ndarray, forward_v: np.ndarray, lowest: np.ndarray, down_m: float = DOWN_M
+) -> dict:
+    """Feet over one sequence: height [T, n] (m, each foot's lowest point), forward_v [T, n]
+    (m/s, along the torso's heading), lowest [n] (each foot's lowest height in the episode).
+    Per foot [n]: `down` share of steps, mean forward speed when down (`v_down`, NaN if never
+    down) and the share of down steps moving forward faster than DRAG_SPEED (`drag`)."""
+    down = np.asarray(height) <= np.asarray(lowest) + down_m  # [T, n]
+    v = np.asarray(forward_v, np.float64)
+    n_down = down.sum(axis=0)  # [n]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v_down = np.where(down, v, 0.0).sum(axis=0) / n_down
+        drag = (down & (v > DRAG_SPEED)).sum(axis=0) / n_down
+    return {"down": down.mean(axis=0), "v_down": v_down, "drag": np.where(n_down > 0, drag, 0.0)}
+
+
+def feet_series(data, foot_sites, torso_site):
+    """(height [n], horizontal position [n, 2], heading [2]) of one step's mjx data: each foot's
+    lowest point and the mean of its points; the torso's x axis in the floor plane."""
+    import jax.numpy as jnp
+
+    pos = data.site_xpos[foot_sites]  # [n, j, 3]
+    r = data.site_xmat[torso_site]
+    heading = jnp.stack([r[0, 0], r[1, 0]]) / jnp.hypot(r[0, 0], r[1, 0])
+    return pos[..., 2].min(axis=1), pos[..., :2].mean(axis=1), heading
+
+
+def forward_speeds(xy: np.ndarray, heading: np.ndarray, dt: float) -> np.ndarray:
+    """Foot positions [T, n, 2] and headings [T, 2] -> speed along the heading [T, n] (m/s): the
+    backward difference of position (0 on the first step)."""
+    xy = np.asarray(xy, np.float64)
+    v = np.zeros_like(xy)
+    v[1:] = (xy[1:] - xy[:-1]) / dt
+    return np.einsum("tnk,tk->tn", v, np.asarray(heading, np.float64))
+
+
 def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0):
     """Jitted fn(policy params, key) -> (per-step series of one episode: the offset d, q, q̇, p̄,
-    T_w [T, A] and the true forward speed vx [T]; the episode's actuator numbers max_speed,
-    kp, clamp [A], as randomised at its reset, max_speed times `speed_scale`)."""
+    T_w [T, A], the true forward speed vx [T], the feet's lowest heights foot_z [T, n],
+    positions foot_xy [T, n, 2] and the torso's heading [T, 2]; the episode's actuator numbers
+    max_speed, kp, clamp [A], as randomised at its reset, max_speed times `speed_scale`)."""
     import jax
     from gait_probe import scale_max_speed  # a sibling script
 
@@ -98,6 +144,8 @@ def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0
     nets = agent.build(exp.agent_config, exp.env_fns).nets
     spec = exp.creature.spec
     adr, dof = np.asarray(spec.joint_qpos_adr), np.asarray(spec.joint_dof_adr)
+    foot_sites = np.asarray(spec.foot_site_ids)  # [n, j]
+    torso_site = spec.torso_site_id
     low, high = np.asarray(spec.action_low), np.asarray(spec.action_high)  # [A]
 
     def run(params, key):
@@ -119,6 +167,9 @@ def episode_fn(exp, task: str, lane: int, sample: bool, speed_scale: float = 1.0
                 "t_winding": env_state.actuator.t_winding,
                 "vx": info["privileged/vx"],
             }
+            out["foot_z"], out["foot_xy"], out["heading"] = feet_series(
+                data, foot_sites, torso_site
+            )
             return (env_state, obs), out
 
         a = env_state.actuator_params
@@ -156,34 +207,62 @@ def main(argv=None) -> None:
         print(f"what-if: every module's max speed x{args.speed_scale:g}")
     spec = exp.creature.spec
     bounds = {"d_low": np.asarray(spec.action_low), "d_high": np.asarray(spec.action_high)}
-    roles = list(dict.fromkeys(joint_role(n) for n in spec.joint_names))
     seq, dt = exp.env_fns.sequence_steps, exp.env_config.control_dt
-    print(
-        "| policy | ep. | seq. | true vx | role (model, max speed) | at d bound | amp (rad) "
-        "| freq (Hz) | q̇ p90 / max | at speed | at clamp | track (rad) | T_w max (°C) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    )
+    runs = []  # (mode, episode, per-step series, per-joint constants)
     for mode in ("sampled", "mean"):
         fn = episode_fn(exp, args.task, lane, mode == "sampled", args.speed_scale)
         for episode in range(args.episodes):
             o, numbers = jax.device_get(fn(policy, jax.random.key(episode)))
             o = {name: np.asarray(v) for name, v in o.items()}
-            consts = bounds | {name: np.asarray(v) for name, v in numbers.items()}
-            for s in range(0, exp.env_fns.episode_steps - seq + 1, seq):
-                w = slice(s, s + seq)
-                for role in roles:
-                    j = [i for i, n in enumerate(spec.joint_names) if joint_role(n) == role]
-                    series = [o[x][w][:, j] for x in ("action", "q", "qd", "p_cmd", "t_winding")]
-                    c = [consts[x][j] for x in ("d_low", "d_high", "max_speed", "kp", "clamp")]
-                    m = role_summary(*series, *c, dt)
-                    model = spec.hebi_models[j[0]]
-                    print(
-                        f"| {mode} | {episode} | {s // seq + 1} | {o['vx'][w].mean():.3f} "
-                        f"| {role} ({model}, {c[2][0]:.2f} rad/s) | {m['at_bound']:.2f} "
-                        f"| {m['amp']:.3f} | {m['freq']:.2f} | {m['speed_p90']:.2f} "
-                        f"| {m['at_speed']:.3f} | {m['at_clamp']:.3f} | {m['track']:.3f} "
-                        f"| {m['t_winding_max']:.1f} |"
-                    )
+            runs.append((mode, episode, o, bounds | {n: np.asarray(v) for n, v in numbers.items()}))
+    print_roles(runs, spec, seq, dt)
+    print_feet(runs, tuple(f"foot {i + 1}" for i in range(spec.n_feet)), seq, dt)
+
+
+def print_roles(runs, spec, seq: int, dt: float) -> None:
+    """The per-role table (module doc) of every probed episode, per sequence."""
+    roles = list(dict.fromkeys(joint_role(n) for n in spec.joint_names))
+    print(
+        "| policy | ep. | seq. | true vx | role (model, max speed) | at d bound | amp (rad) "
+        "| freq (Hz) | q̇ p90 / max | at speed | at clamp | track (rad) | T_w max (°C) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    )
+    for mode, episode, o, consts in runs:
+        for s in range(0, len(o["vx"]) - seq + 1, seq):
+            w = slice(s, s + seq)
+            for role in roles:
+                j = [i for i, n in enumerate(spec.joint_names) if joint_role(n) == role]
+                series = [o[x][w][:, j] for x in ("action", "q", "qd", "p_cmd", "t_winding")]
+                c = [consts[x][j] for x in ("d_low", "d_high", "max_speed", "kp", "clamp")]
+                m = role_summary(*series, *c, dt)
+                model = spec.hebi_models[j[0]]
+                print(
+                    f"| {mode} | {episode} | {s // seq + 1} | {o['vx'][w].mean():.3f} "
+                    f"| {role} ({model}, {c[2][0]:.2f} rad/s) | {m['at_bound']:.2f} "
+                    f"| {m['amp']:.3f} | {m['freq']:.2f} | {m['speed_p90']:.2f} "
+                    f"| {m['at_speed']:.3f} | {m['at_clamp']:.3f} | {m['track']:.3f} "
+                    f"| {m['t_winding_max']:.1f} |"
+                )
+
+
+def print_feet(runs, feet: tuple[str, ...], seq: int, dt: float) -> None:
+    """The feet table (module doc) of every probed episode, per sequence, one column per foot."""
+    print(
+        f"\nFeet ({', '.join(feet)}): down share / mean forward speed when down (m/s) / drag\n"
+        "| policy | ep. | seq. | true vx | " + " | ".join(feet) + " |\n"
+        "|---|---|---|---|" + "---|" * len(feet)
+    )
+    for mode, episode, o, _ in runs:
+        v = forward_speeds(o["foot_xy"], o["heading"], dt)  # [T, n]
+        lowest = o["foot_z"].min(axis=0)  # [n] over the episode
+        for s in range(0, len(v) - seq + 1, seq):
+            w = slice(s, s + seq)
+            f = foot_summary(o["foot_z"][w], v[w], lowest)
+            cells = " | ".join(
+                f"{d:.2f} / {u:+.3f} / {g:.2f}"
+                for d, u, g in zip(f["down"], f["v_down"], f["drag"], strict=True)
+            )
+            print(f"| {mode} | {episode} | {s // seq + 1} | {o['vx'][w].mean():.3f} | {cells} |")
 
 
 if __name__ == "__main__":

@@ -62,6 +62,26 @@ def test_role_summary_by_hand():
     assert m["t_winding_max"] == 55.5
 
 
+def test_foot_summary_by_hand():
+    # 4 steps x 3 feet; every foot's lowest height in the episode is 0 (foot 3 never comes down)
+    height = np.array([[0.0, 0.05, 0.1], [0.004, 0.003, 0.1], [0.01, 0.0, 0.1], [0.002, 0.02, 0.1]])
+    v = np.array([[0.0, 0.5, 0.0], [0.2, -0.05, 0.0], [0.3, 0.15, 0.0], [0.05, 0.0, 0.0]])
+    f = probe.foot_summary(height, v, np.zeros(3))
+    # foot 1 down on steps 0, 1, 3 (0.004 and 0.002 within 5 mm); foot 2 on steps 1, 2
+    np.testing.assert_allclose(f["down"], [3 / 4, 2 / 4, 0.0])
+    # down speeds: foot 1 0, 0.2, 0.05 (mean 0.25 / 3); foot 2 -0.05, 0.15 (mean 0.05)
+    np.testing.assert_allclose(f["v_down"][:2], [0.25 / 3, 0.05])
+    assert np.isnan(f["v_down"][2])
+    np.testing.assert_allclose(f["drag"], [1 / 3, 1 / 2, 0.0])  # 0.2 and 0.15 exceed 0.1 m/s
+
+
+def test_forward_speeds_project_onto_each_steps_heading():
+    xy = np.array([[[0.0, 0.0]], [[0.01, 0.0]], [[0.01, 0.02]]])  # [T=3, n=1, 2]
+    heading = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    # 0 on the first step; 0.01 m / 25 ms = 0.4 m/s along x; then 0.02 m / 25 ms along y
+    np.testing.assert_allclose(probe.forward_speeds(xy, heading, 0.025)[:, 0], [0.0, 0.4, 0.8])
+
+
 def test_probe_runs_on_a_tiny_run_with_a_speed_what_if(tiny_run, monkeypatch, capsys):
     monkeypatch.syspath_prepend(str(_PATH.parent))  # its sibling import (gait_probe)
     argv = [str(tiny_run), "--task", "stand_upright", "--speed-scale", "2"]
@@ -69,8 +89,10 @@ def test_probe_runs_on_a_tiny_run_with_a_speed_what_if(tiny_run, monkeypatch, ca
     out = capsys.readouterr().out
     assert "what-if: every module's max speed x2" in out
     rows = [line for line in out.splitlines() if line.startswith(("| sampled", "| mean"))]
-    # 2 policies x 1 episode x (20 steps / 10-step sequences) x 3 Daisy4 roles
-    assert len(rows) == 2 * 1 * 2 * 3, out
+    # 2 policies x 1 episode x (20 steps / 10-step sequences) x (3 Daisy4 roles + 1 feet row)
+    assert len(rows) == 2 * 1 * 2 * (3 + 1), out
+    feet = [r for r in rows if "role" not in r and r.count("/") == 2 * 4]  # 4 feet, 3 numbers
+    assert len(feet) == 4 and "| foot 1 | foot 2 | foot 3 | foot 4 |" in out, out
     assert "shoulder (X8-16, 3.14 rad/s)" in out  # 1.571 rad/s doubled
     with pytest.raises(SystemExit, match="--speed-scale=0.0: must be > 0"):
         probe.main([*argv[:-1], "0"])
