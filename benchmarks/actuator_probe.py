@@ -16,12 +16,12 @@ it prints:
 - `at clamp`: the share whose position loop asks for its clamp, |kp·(p̄ − q)| >= clamp,
 - `track`: the mean |p̄ − q| (rad), and `T_w max` (°C).
 Per sequence and foot it also prints how the feet meet the floor: `down`, the share of steps the
-foot is down (within 5 mm of its lowest height in the episode, as `stance_probe.py`; the duty
-factor of a stepping foot), `v down`, the mean speed of a down foot along the torso's heading
-(m/s; ~0 for a planted foot, negative when it slides back under a push), and `drag`, the share
-of its down steps on which it moves forward faster than 0.1 m/s (a swing that scuffs the floor
-instead of lifting clear). Foot speeds are differences of the foot's position between control
-steps.
+foot is down (within 5 mm above its resting height, the 10th percentile of its height over the
+episode: the lowest height itself is a soft-contact spike, up to ~12 mm below rest under an impact;
+the duty factor of a stepping foot), `v down`, the mean speed of a down foot along the torso's
+heading (m/s; ~0 for a planted foot, negative when it slides back under a push), and `drag`, the
+share of its down steps on which it moves forward faster than 0.1 m/s (a swing that scuffs the floor
+instead of lifting clear). Foot speeds are differences of the foot's position between control steps.
 A role whose joints sit at their action bound most of the time is bounded by the action range
 (its δ values are estimates, `creatures/zoo.py`); one at its speed or clamp, by the actuator.
 Sampling is per control step (25 ms), so speeds between steps are not seen and frequencies above
@@ -40,7 +40,8 @@ from __future__ import annotations
 import numpy as np
 
 AT_SPEED = 0.9  # share of the max speed from which a joint-step counts as at speed
-DOWN_M = 0.005  # a foot is down within 5 mm of its lowest height in the episode (stance_probe)
+DOWN_M = 0.005  # a foot is down within 5 mm above its resting height
+REST_PERCENTILE = 10  # a foot's resting height: this percentile of its height over the episode
 DRAG_SPEED = 0.1  # m/s: a down foot moving forward faster than this is dragged, not planted
 
 
@@ -93,19 +94,24 @@ def role_summary(
 
 
 def foot_summary(
-    height: np.ndarray, forward_v: np.ndarray, lowest: np.ndarray, down_m: float = DOWN_M
+    height: np.ndarray, forward_v: np.ndarray, rest: np.ndarray, down_m: float = DOWN_M
 ) -> dict:
     """Feet over one sequence: height [T, n] (m, each foot's lowest point), forward_v [T, n]
-    (m/s, along the torso's heading), lowest [n] (each foot's lowest height in the episode).
+    (m/s, along the torso's heading), rest [n] (each foot's resting height, `resting_height`).
     Per foot [n]: `down` share of steps, mean forward speed when down (`v_down`, NaN if never
     down) and the share of down steps moving forward faster than DRAG_SPEED (`drag`)."""
-    down = np.asarray(height) <= np.asarray(lowest) + down_m  # [T, n]
+    down = np.asarray(height) <= np.asarray(rest) + down_m  # [T, n]
     v = np.asarray(forward_v, np.float64)
     n_down = down.sum(axis=0)  # [n]
     with np.errstate(invalid="ignore", divide="ignore"):
         v_down = np.where(down, v, 0.0).sum(axis=0) / n_down
         drag = (down & (v > DRAG_SPEED)).sum(axis=0) / n_down
     return {"down": down.mean(axis=0), "v_down": v_down, "drag": np.where(n_down > 0, drag, 0.0)}
+
+
+def resting_height(height: np.ndarray) -> np.ndarray:
+    """[T, n] heights over an episode -> [n] each foot's resting height (REST_PERCENTILE)."""
+    return np.percentile(np.asarray(height, np.float64), REST_PERCENTILE, axis=0)
 
 
 def feet_series(data, foot_sites, torso_site):
@@ -254,10 +260,10 @@ def print_feet(runs, feet: tuple[str, ...], seq: int, dt: float) -> None:
     )
     for mode, episode, o, _ in runs:
         v = forward_speeds(o["foot_xy"], o["heading"], dt)  # [T, n]
-        lowest = o["foot_z"].min(axis=0)  # [n] over the episode
+        rest = resting_height(o["foot_z"])  # [n] over the episode
         for s in range(0, len(v) - seq + 1, seq):
             w = slice(s, s + seq)
-            f = foot_summary(o["foot_z"][w], v[w], lowest)
+            f = foot_summary(o["foot_z"][w], v[w], rest)
             cells = " | ".join(
                 f"{d:.2f} / {u:+.3f} / {g:.2f}"
                 for d, u, g in zip(f["down"], f["v_down"], f["drag"], strict=True)

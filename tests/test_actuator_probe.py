@@ -63,7 +63,7 @@ def test_role_summary_by_hand():
 
 
 def test_foot_summary_by_hand():
-    # 4 steps x 3 feet; every foot's lowest height in the episode is 0 (foot 3 never comes down)
+    # 4 steps x 3 feet; every foot rests at height 0 (foot 3 never comes down)
     height = np.array([[0.0, 0.05, 0.1], [0.004, 0.003, 0.1], [0.01, 0.0, 0.1], [0.002, 0.02, 0.1]])
     v = np.array([[0.0, 0.5, 0.0], [0.2, -0.05, 0.0], [0.3, 0.15, 0.0], [0.05, 0.0, 0.0]])
     f = probe.foot_summary(height, v, np.zeros(3))
@@ -73,6 +73,13 @@ def test_foot_summary_by_hand():
     np.testing.assert_allclose(f["v_down"][:2], [0.25 / 3, 0.05])
     assert np.isnan(f["v_down"][2])
     np.testing.assert_allclose(f["drag"], [1 / 3, 1 / 2, 0.0])  # 0.2 and 0.15 exceed 0.1 m/s
+
+
+def test_resting_height_is_the_10th_percentile_not_a_contact_spike():
+    # a foot at rest at 19 mm (sphere centre), a 7 mm spike under an impact, then a swing
+    z = np.concatenate([[0.007], np.full(15, 0.019), np.linspace(0.02, 0.06, 4)])[:, None]
+    # 20 samples: the 10th percentile lies between sorted samples 1 and 2 (both 0.019)
+    np.testing.assert_allclose(probe.resting_height(z), [0.019])
 
 
 def test_forward_speeds_project_onto_each_steps_heading():
