@@ -230,23 +230,30 @@ def test_stand_foot_reading_reaches_proprio_and_differs_only_on_switch_steps():
     assert np.abs(paper - over_step)[switch].max() > 1e-3
 
 
-def test_max_speed_scale_multiplies_only_the_velocity_limit():
+@pytest.mark.parametrize(
+    ("option", "scale", "field", "by_hand"),
+    [
+        # HEBI's published max speeds (rad/s) times 1.5: X8-16 2.3565, X8-9 4.713
+        ("max_speed_scale", 1.5, "max_speed", {"X8-16": 1.571 * 1.5, "X8-9": 3.142 * 1.5}),
+        # the kit's clamps (N·m) times 1.9: X8-16 38 (its peak), X8-9 19
+        ("pos_clamp_scale", 1.9, "pos_clamp", {"X8-16": 38.0, "X8-9": 19.0}),
+    ],
+)
+def test_actuator_scale_options_multiply_only_their_field(option, scale, field, by_hand):
     cr = creature("daisy4")
     key = jax.random.key(0)
     base = env._actuator_params(cr, env.EnvConfig(), key)
-    fast = env._actuator_params(cr, env.EnvConfig(max_speed_scale=1.5), key)
-    # HEBI's published max speeds (rad/s) times 1.5, by hand: X8-16 2.3565, X8-9 4.713
-    by_hand = {"X8-16": 1.571 * 1.5, "X8-9": 3.142 * 1.5}
+    scaled = env._actuator_params(cr, env.EnvConfig(**{option: scale}), key)
     want = [by_hand[m] for m in cr.spec.hebi_models]
-    np.testing.assert_allclose(np.asarray(fast.max_speed), want, rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(getattr(scaled, field)), want, rtol=1e-6)
     for name, b, f in zip(
-        type(base).__dataclass_fields__, jax.tree.leaves(base), jax.tree.leaves(fast), strict=True
+        type(base).__dataclass_fields__, jax.tree.leaves(base), jax.tree.leaves(scaled), strict=True
     ):
-        if name != "max_speed":
+        if name != field:
             np.testing.assert_array_equal(np.asarray(b), np.asarray(f), err_msg=name)
     for bad in (0.0, -1.0, float("nan")):
-        with pytest.raises(ValueError, match=r"EnvConfig.max_speed_scale = .*; must be > 0"):
-            env.EnvConfig(max_speed_scale=bad)
+        with pytest.raises(ValueError, match=rf"EnvConfig.{option} = .*; must be > 0"):
+            env.EnvConfig(**{option: bad})
 
 
 def test_reset_resamples_pedestals_target_and_randomisation():

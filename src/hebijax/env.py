@@ -87,6 +87,10 @@ class EnvConfig:
     # firmware cap, whose no-load speeds are 36/24 = 1.5x the 24 V ones [D] (HEBI.md §1.3), so
     # 1.5 is the same reading of "max speed" at 36 V: a what-if, not a sourced number.
     max_speed_scale: float = 1.0
+    # Every module's position-loop torque clamp (actuators.position_loop) times this; 1 keeps the
+    # kit's clamps (X8-16 20 N·m, X8-9 10 N·m: half their peak torque [S: gains18]). 1.9 puts
+    # the X8 clamps at their peak torque (38 and 19 N·m): a what-if of the firmware's gains.
+    pos_clamp_scale: float = 1.0
 
     def __post_init__(self):
         ints = ("n_substeps", "episode_steps", "sequence_steps", "history")
@@ -103,8 +107,9 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.control_dt = {self.control_dt!r}; must be > 0")
         if self.h_max < 0.0:
             raise ValueError(f"EnvConfig.h_max = {self.h_max!r}; must be >= 0")
-        if not self.max_speed_scale > 0.0:
-            raise ValueError(f"EnvConfig.max_speed_scale = {self.max_speed_scale!r}; must be > 0")
+        for name in ("max_speed_scale", "pos_clamp_scale"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"EnvConfig.{name} = {getattr(self, name)!r}; must be > 0")
         lo, hi = self.target_distance
         if not 0.0 < lo <= hi:
             raise ValueError(f"EnvConfig.target_distance = {self.target_distance!r}")
@@ -190,8 +195,10 @@ def _actuator_params(creature, config: EnvConfig, key) -> act.ActuatorParams:
     k_a, k_t = jax.random.split(key)
     s_a = _uniform(k_a, r.actuator, (spec.act_dim,))
     s_t = _uniform(k_t, r.thermal, (spec.act_dim,))
-    if config.max_speed_scale != 1.0:  # the default traces the same program as before
+    if config.max_speed_scale != 1.0:  # the defaults trace the same program as before
         p = p.replace(max_speed=p.max_speed * config.max_speed_scale)
+    if config.pos_clamp_scale != 1.0:
+        p = p.replace(pos_clamp=p.pos_clamp * config.pos_clamp_scale)
     return p.replace(
         spring_k=p.spring_k * s_a,
         rotor_inertia=p.rotor_inertia * s_a,
