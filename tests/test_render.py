@@ -305,6 +305,7 @@ def test_restore_what_if_sets_config_fields_on_the_trained_state(tiny_run, capsy
         ("max_speed_scale=1.5", r"^actuator_probe: config.max_speed_scale: unknown field"),
         ("env.max_speed_scale", r"^actuator_probe: --what-if='env.max_speed_scale': expected"),
         ("action_ranges=knee=1", r"^actuator_probe: config.action_ranges='knee=1': .*kinds"),
+        ("num_seeds=3", r"^actuator_probe: .*does not fit.*does --what-if num_seeds=3 change"),
     ):
         with pytest.raises(SystemExit, match=message):
             render.probe_lane([*argv[:3], "--what-if", bad], "actuator_probe", "")

@@ -293,10 +293,14 @@ def restore_run(
     try:
         state, host = ckpt.restore(jax.eval_shape(exp.init_state), chunk)
     except ValueError as err:  # e.g. a creature model or config of another hebijax version
+        cause = (
+            f"does --what-if {', '.join(f'{k}={v}' for k, v in what_if)} change its sizes?"
+            if what_if
+            else "was it written by another version of the code?"
+        )
         raise RenderError(
             f"--workdir={workdir}: its checkpoint does not fit the state this hebijax builds "
-            f"from config.json ({str(err).splitlines()[0][:200]}); was it written by another "
-            "version of the code?"
+            f"from config.json ({str(err).splitlines()[0][:200]}); {cause}"
         ) from None
     finally:
         ckpt.close()
