@@ -7,7 +7,7 @@ slides, or one that is lowest while still in the air and moving backward, is pai
 speed. This probe runs one lane's policy from its latest checkpoint (as `policy_probe.py`) and
 records per control step: the foot a the estimate uses, the truly lowest foot in the world,
 the estimate (recovered from the logged reward term and rotation gate), the true torso speed
-along v̂, and foot a's world velocity along the heading and height above its lowest point in
+along v̂, and foot a's world velocity along the heading and height above its resting height in
 the episode. Per sequence it prints how much of the estimate foot a's motion explains, and
 whether that foot was down, lifted or switching. It also reads the same forward kinematics with
 `env.stand_foot="lowest_over_step"` (the foot lowest throughout the step, rewards.py) and prints
@@ -21,7 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-DOWN_MM = 5.0  # foot a counts as down within 5 mm of its lowest world height in the episode
+# foot a counts as down within 5 mm above its resting height in the episode (the 10th percentile
+# of its height, `actuator_probe.resting_height`: its lowest is a soft-contact spike under impact)
+DOWN_MM = 5.0
 
 
 def estimate_from_terms(term: np.ndarray, gate: np.ndarray) -> np.ndarray:
@@ -44,7 +46,7 @@ def stance_summary(
 ) -> dict:
     """Per-sequence summary of [T] series: a_est / a_true foot indices, the estimate and the
     true torso speed along v̂ (m/s), foot a's world velocity along the heading (m/s) and its
-    height above its episode minimum (mm), and the "lowest_over_step" reading's estimate (m/s).
+    height above its resting height (mm), and the "lowest_over_step" reading's estimate (m/s).
     est - true ≈ -foot_v (the estimate's premise: foot a does not move in the world)."""
     switched = np.r_[False, a_est[1:] != a_est[:-1]]
     down = foot_h_mm <= down_mm
@@ -141,6 +143,7 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
 
 def main(argv=None) -> None:
     import jax
+    from actuator_probe import resting_height  # a sibling script
 
     from hebijax import render
 
@@ -163,8 +166,8 @@ def main(argv=None) -> None:
             }
             est = estimate_from_terms(o["term"], o["gate"])
             a = o["a_est"]
-            own_min = o["feet_z"].min(axis=0)[a]  # foot a's lowest world height in the episode
-            h_mm = 1000.0 * (o["foot_z"] - own_min)
+            own_rest = resting_height(o["feet_z"])[a]  # foot a's resting height in the episode
+            h_mm = 1000.0 * (o["foot_z"] - own_rest)
             for s in range(0, len(est) - seq + 1, seq):
                 w = slice(s, s + seq)
                 m = stance_summary(

@@ -43,3 +43,9 @@ def test_stance_summary_splits_the_bias():
     assert m["over_step_v"] == pytest.approx(0.055)  # (0.10 + 0.06 + 0.04 + 0.02) / 4
     assert m["over_step_bias"] == pytest.approx(0.055)
     assert m["over_step_bias_switch"] == pytest.approx(0.04)
+
+
+def test_probe_refuses_a_task_that_is_not_a_walk(tiny_run, monkeypatch):
+    monkeypatch.syspath_prepend(str(_PATH.parent))  # its sibling import (actuator_probe)
+    with pytest.raises(SystemExit, match="--task='stand_upright': the stance probe is for walk"):
+        probe.main([str(tiny_run), "--task", "stand_upright"])
