@@ -21,21 +21,17 @@ import argparse
 
 import numpy as np
 
-from hebijax.creatures import joint_kind, parse_action_ranges
+from hebijax.creatures import joint_kind, parse_action_ranges, parse_kind_value
 
 
 def _parse_kind_values(items: list[str], flag: str, counts: tuple[int, ...], expected: str):
     """["KIND=V[:V]", ...] -> {KIND: (V, ...)} with len in `counts`; ValueError names item, flag."""
     out = {}
     for item in items:
-        kind, sep, value = item.partition("=")
-        try:
-            parts = tuple(float(v) for v in value.split(":"))
-        except ValueError:
-            parts = ()
-        if not sep or not kind or len(parts) not in counts:
+        parsed = parse_kind_value(item)
+        if parsed is None or len(parsed[1]) not in counts:
             raise ValueError(f"{flag} {item!r}: expected {expected}")
-        out[kind] = parts
+        out[parsed[0]] = parsed[1]
     return out
 
 

@@ -33,6 +33,7 @@ __all__ = [
     "names",
     "joint_kind",
     "parse_action_ranges",
+    "parse_kind_value",
     "with_action_range",
     "with_physics",
     "with_physics_impl",
@@ -205,6 +206,17 @@ def joint_kind(name: str) -> str:
     return name.rsplit("_", 1)[-1]
 
 
+def parse_kind_value(item: str) -> tuple[str, tuple[float, ...]] | None:
+    """ "KIND=V[:V...]" -> (KIND, (V, ...)) with KIND stripped; None if it is not of that form
+    (callers word their own errors)."""
+    kind, sep, value = item.partition("=")
+    try:
+        parts = tuple(float(v) for v in value.split(":"))
+    except ValueError:
+        return None
+    return (kind.strip(), parts) if sep and kind.strip() else None
+
+
 def parse_action_ranges(text: str, field: str = "action_ranges") -> dict:
     """ "base=0.6, knee=0.2:0.5" -> {"base": 0.6, "knee": (0.2, 0.5)}: each joint kind's range
     about the default, ±RAD or STRAIGHTEN:FOLD rad (`with_action_range`); "" -> {}. A bad item
@@ -213,17 +225,14 @@ def parse_action_ranges(text: str, field: str = "action_ranges") -> dict:
     for item in (i.strip() for i in text.split(",")):
         if not item:
             continue
-        kind, sep, value = item.partition("=")
-        try:
-            parts = tuple(float(v) for v in value.split(":"))
-        except ValueError:
-            parts = ()
-        if not (sep and kind.strip() and len(parts) in (1, 2)):
+        parsed = parse_kind_value(item)
+        if parsed is None or len(parsed[1]) not in (1, 2):
             raise ValueError(
                 f"{field}={text!r}: item {item!r}; expected KIND=RAD or KIND=STRAIGHTEN:FOLD, "
                 "e.g. base=0.6,knee=0.2:0.5"
             )
-        out[kind.strip()] = parts if len(parts) == 2 else parts[0]
+        kind, parts = parsed
+        out[kind] = parts if len(parts) == 2 else parts[0]
     return out
 
 
