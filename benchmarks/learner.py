@@ -9,6 +9,7 @@ is a synthetic `EnvFns` with the seed's sizes (no MJX), so only the learner is t
 Usage:
     python benchmarks/learner.py --lanes 1,8,32,128            # seed-size networks
     python benchmarks/learner.py --lanes 1,8 --tiny --no-write # quick smoke run
+    python benchmarks/learner.py --lanes 1,128 --cost-only     # XLA FLOP and byte counts only
 Prints a table and (unless --no-write) appends a dated section to benchmarks/RESULTS.md with the
 device kind, the jax/flax/optax versions and the exact command.
 
@@ -16,6 +17,13 @@ FLOP/s: XLA's own count of one update (`cost_analysis()["flops"]` of the compile
 vmapped update) divided by the measured time per update, against the card's matmul rate measured
 in the same run (a chain of square float32 matmuls, n = --matmul-n, at the default precision
 that the learner uses, and at "highest"). On GPUs the default float32 precision may use TF32.
+
+What bounds it: XLA's count of the bytes one update moves (`cost_analysis()["bytes accessed"]`,
+every fused kernel's operands and outputs) gives its arithmetic intensity (FLOP per byte). With
+the card's memory rate measured in the same run (a streaming elementwise kernel over
+--stream-mb MiB), the roofline bound is min(matmul rate, intensity x memory rate): an update far
+under its roofline is bound by launches and latency, one near it by that resource.
+`--cost-only` prints XLA's counts per lane count without timing anything (cheap on a CPU).
 """
 
 import argparse
@@ -83,13 +91,15 @@ def make_updates(config: agent.AgentConfig, env: EnvFns, num_updates: int):
     return jax.jit(run, donate_argnums=0)
 
 
-def update_flops(config: agent.AgentConfig, env: EnvFns, state: agent.TrainState) -> float:
-    """XLA's FLOP count of ONE vmapped update of all lanes (no loop: nothing under-counted)."""
+def update_cost(config: agent.AgentConfig, env: EnvFns, state: agent.TrainState) -> dict:
+    """XLA's counts for ONE vmapped update of all lanes (no loop: nothing under-counted):
+    {"flops", "bytes"} (nan where the backend does not report one)."""
     parts = agent.build(config, env)
     one = jax.jit(jax.vmap(lambda x: agent.learner_update(parts, x)[0]))
     cost = one.lower(state).compile().cost_analysis()
-    cost = cost[0] if isinstance(cost, list | tuple) else cost
-    return float(cost.get("flops", float("nan"))) if cost else float("nan")
+    cost = (cost[0] if isinstance(cost, list | tuple) else cost) or {}
+    nan = float("nan")
+    return {"flops": float(cost.get("flops", nan)), "bytes": float(cost.get("bytes accessed", nan))}
 
 
 def matmul_rate(n: int, precision: str, chain: int = 8, reps: int = 3) -> float:
@@ -113,9 +123,29 @@ def matmul_rate(n: int, precision: str, chain: int = 8, reps: int = 3) -> float:
     return 2.0 * n**3 * chain / float(np.median(times))
 
 
+def memory_rate(mib: int, reps: int = 5) -> float:
+    """Measured bytes/s of one streaming elementwise kernel: read and write `mib` MiB of float32."""
+    x = jnp.ones((mib * 2**20 // 4,), jnp.float32)
+    run = jax.jit(lambda v: v * 1.0001 + 1e-4)
+    jax.block_until_ready(run(x))
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        jax.block_until_ready(run(x))
+        times.append(time.perf_counter() - t0)
+    return 2.0 * x.nbytes / float(np.median(times))
+
+
+def roofline(row: dict, matmul: float, memory: float) -> float:
+    """The FLOP/s an update of this row's arithmetic intensity can reach: min(matmul rate,
+    intensity x memory rate)."""
+    return min(matmul, row["flop_per_byte"] * memory)
+
+
 def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str, float]:
     state = filled_state(config, env, lanes)
-    flops = update_flops(config, env, state)
+    cost = update_cost(config, env, state)
+    flops = cost["flops"]
     run = make_updates(config, env, num_updates)
     t0 = time.perf_counter()
     state = jax.block_until_ready(run(state))
@@ -133,24 +163,53 @@ def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str
         "per_lane_ms": 1e3 * per_update / lanes,
         "lane_updates_per_s": lanes / per_update,
         "gflop_per_update": flops / 1e9,
+        "gb_per_update": cost["bytes"] / 1e9,
+        "flop_per_byte": flops / cost["bytes"],
         "tflops": flops / per_update / 1e12,
     }
 
 
+def cost_lanes(config, env, lanes: int) -> dict[str, float]:
+    """XLA's counts for one update of `lanes` lanes, nothing timed."""
+    cost = update_cost(config, env, filled_state(config, env, lanes))
+    return {
+        "lanes": lanes,
+        "gflop_per_update": cost["flops"] / 1e9,
+        "gb_per_update": cost["bytes"] / 1e9,
+        "flop_per_byte": cost["flops"] / cost["bytes"],
+    }
+
+
+def cost_table(rows: list[dict[str, float]]) -> str:
+    lines = ["| E lanes | GFLOP / update (XLA) | GB / update (XLA) | FLOP / byte |"]
+    lines.append("|---:|---:|---:|---:|")
+    for r in rows:
+        lines.append(
+            f"| {r['lanes']} | {r['gflop_per_update']:.3g} | {r['gb_per_update']:.3g} | "
+            f"{r['flop_per_byte']:.3g} |"
+        )
+    return "\n".join(lines)
+
+
 def table(rows: list[dict[str, float]], peak: dict[str, float] | None = None) -> str:
+    """`peak`: {"default", "highest"} matmul FLOP/s and "memory" bytes/s, measured this run."""
     head = (
         "| E lanes | ms / update (all lanes) | ms / lane-update | lane-updates / s | compile s "
-        "| GFLOP / update (XLA) | achieved TFLOP/s | % of matmul rate (default / highest) |"
+        "| GFLOP / update (XLA) | GB / update (XLA) | FLOP / byte | achieved TFLOP/s "
+        "| % of matmul rate (default / highest) | % of roofline (default) |"
     )
-    lines = [head, "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        pct = "n/a"
+        pct = roof = "n/a"
         if peak:
-            pct = " / ".join(f"{100 * r['tflops'] * 1e12 / peak[k]:.1f}" for k in peak)
+            rate = r["tflops"] * 1e12
+            pct = " / ".join(f"{100 * rate / peak[k]:.1f}" for k in ("default", "highest"))
+            roof = f"{100 * rate / roofline(r, peak['default'], peak['memory']):.1f}"
         lines.append(
             f"| {r['lanes']} | {r['update_ms']:.2f} | {r['per_lane_ms']:.3f} | "
             f"{r['lane_updates_per_s']:.1f} | {r['compile_s']:.1f} | "
-            f"{r['gflop_per_update']:.3g} | {r['tflops']:.3g} | {pct} |"
+            f"{r['gflop_per_update']:.3g} | {r['gb_per_update']:.3g} | "
+            f"{r['flop_per_byte']:.3g} | {r['tflops']:.3g} | {pct} | {roof} |"
         )
     return "\n".join(lines)
 
@@ -179,8 +238,10 @@ def section(args, config, rows, peak) -> str:
         f"- Timing: median of {args.reps} runs of {args.updates} updates in one jitted fori_loop, "
         f"after a compile run\n"
         f"- Matmul rate measured in this run ([{args.matmul_n}]^2 float32, chained): "
-        + ", ".join(f"{k} {v / 1e12:.3g} TFLOP/s" for k, v in peak.items())
-        + "\n"
+        f"default {peak['default'] / 1e12:.3g} TFLOP/s, highest {peak['highest'] / 1e12:.3g} "
+        f"TFLOP/s; memory rate (one streaming kernel, {args.stream_mb} MiB): "
+        f"{peak['memory'] / 1e9:.4g} GB/s, so the roofline's ridge is at "
+        f"{peak['default'] / peak['memory']:.3g} FLOP/byte at the default precision\n"
         f"- Command: `{cmd}`\n\n{table(rows, peak)}\n"
     )
 
@@ -196,6 +257,8 @@ def parse(argv=None):
     p.add_argument("--reps", type=int, default=3)
     p.add_argument("--tiny", action="store_true", help="32-unit networks (smoke test)")
     p.add_argument("--matmul-n", type=int, default=4096, help="size of the reference matmuls")
+    p.add_argument("--stream-mb", type=int, default=1024, help="MiB of the memory-rate kernel")
+    p.add_argument("--cost-only", action="store_true", help="XLA's counts only, nothing timed")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     return p.parse_args(argv)
 
@@ -208,11 +271,15 @@ def main(argv=None) -> None:
         small = dict(policy_torso=(32, 32), policy_head=(32,), critic_torso=(32, 32))
         config = dataclasses.replace(config, critic_head=(32,), **small)
     env = synthetic_env(args.obs_dim, args.act_dim, args.tasks)
+    if args.cost_only:
+        print(cost_table([cost_lanes(config, env, e) for e in lanes]))
+        return
     rows = []
     for e in lanes:
         rows.append(time_lanes(config, env, e, args.updates, args.reps))
         print(table(rows[-1:]).splitlines()[-1], flush=True)
     peak = {k: matmul_rate(args.matmul_n, k) for k in ("default", "highest")}
+    peak["memory"] = memory_rate(args.stream_mb)
     text = section(args, config, rows, peak)
     print(text)
     if not args.no_write:

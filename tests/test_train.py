@@ -184,6 +184,11 @@ def test_tiny_run_writes_every_artifact(straight_run):
     assert metrics[-1]["env_steps"] == 80
     assert metrics[-1]["robot_hours"] == pytest.approx(2.0 / 3600)
     assert "lane1/learner/critic_loss" in metrics[-1]
+    # the host loop's own time, cumulative: nothing before chunk 1's row, a save after each chunk
+    log_s, ckpt_s = ([m[k] for m in metrics] for k in ("host_log_s", "host_ckpt_s"))
+    assert log_s[0] == ckpt_s[0] == 0.0
+    assert all(np.diff(log_s) >= 0) and log_s[-1] > 0
+    assert all(np.diff(ckpt_s) > 0)
     results = json.loads((straight_run / "results.json").read_text())
     assert len(results["lanes"]) == 2 and results["aggregate"]["num_episodes"] == 4
     assert list(straight_run.glob("tb/events.out.tfevents.*"))
@@ -235,6 +240,11 @@ def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, caps
     assert "budget 2 -> 4 episodes; replay 8 -> 16 segments per lane" in err
     assert f"compile cache {os.environ['JAX_COMPILATION_CACHE_DIR']}" in err  # conftest's
     assert_same_run(straight_run, workdir)
+    # the host counters carry across the resume (less the last save's own time, which its
+    # checkpoint cannot hold) and grow on: not back to 0
+    metrics = [json.loads(x) for x in (workdir / "metrics.jsonl").read_text().splitlines()]
+    ckpt_s = [m["host_ckpt_s"] for m in metrics]
+    assert ckpt_s[3] > ckpt_s[2] >= ckpt_s[1] > 0
     # a budget may not shrink
     assert train.cli([TINY, "--config.budget_episodes=3", f"--workdir={workdir}"]) == 2
     assert "a budget may grow on resume, not shrink" in capsys.readouterr().err

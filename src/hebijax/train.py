@@ -508,17 +508,21 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         state, metrics = exp.train_chunk(state, exp.chunk_key(host["chunk"]))
         # every lane of every process, on every process
         fetched = gather_to_host({k: metrics[k] for k in (*RECORD_KEYS, "learner")}, host["chunk"])
-        host = {
+        host = host | {
             "chunk": host["chunk"] + 1,
             "episodes": host["episodes"] + cfg.chunk_episodes,
             "wall_s": host["wall_s"] + time.time() - start,
         }
+        start = time.time()
         if primary:
             results = _log_chunk(workdir, exp, cfg, fetched, rows, host, tb)
+        host = _add_seconds(host, "host_log_s", start)
         stopped = stop.agreed(f"after-chunk{host['chunk']}")
         last = host["chunk"] == total_chunks
         if last or stopped or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
+            start = time.time()
             ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
+            host = _add_seconds(host, "host_ckpt_s", start)
             saved_at = host["chunk"]
         if primary:
             bar.update(cfg.chunk_episodes)
@@ -533,6 +537,13 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     if not primary:
         return 0
     return _finish(workdir, stopped, host)
+
+
+def _add_seconds(host: dict, name: str, start: float) -> dict:
+    """`host` with the seconds since `start` added to its cumulative counter `name` (the host
+    loop's own time between chunks: logging, checkpoints). Kept across resumes, less the last
+    save's own time, which its checkpoint cannot hold."""
+    return host | {name: host.get(name, 0.0) + time.time() - start}
 
 
 def _log_chunk(workdir: pathlib.Path, exp: Experiment, cfg, fetched, rows, host, tb) -> dict:
@@ -555,6 +566,9 @@ def _log_chunk(workdir: pathlib.Path, exp: Experiment, cfg, fetched, rows, host,
         "robot_hours": env_steps * CONTROL_DT_S / 3600,
         "learner_steps": float(np.mean(fetched["learner"]["learner_steps"])),
         "wall_s": host["wall_s"],
+        # the host loop's time between chunks, up to the previous chunk's checkpoint
+        "host_log_s": host.get("host_log_s", 0.0),
+        "host_ckpt_s": host.get("host_ckpt_s", 0.0),
     }
     scalars = chunk_scalars(fetched, new, exp.num_lanes)
     _append_jsonl(workdir / "metrics.jsonl", [pace | scalars])
@@ -585,7 +599,11 @@ def _finish(workdir: pathlib.Path, stopped_by: str | None, host: dict) -> int:
                 f"remake it with: python -m hebijax.report {workdir} --out {workdir}/report.md",
                 file=sys.stderr,
             )
-    print(f"hebijax.train: done, {host['episodes']} episodes in {host['wall_s']:.0f} s")
+    print(
+        f"hebijax.train: done, {host['episodes']} episodes in {host['wall_s']:.0f} s of chunks "
+        f"(and between them {host.get('host_log_s', 0.0):.0f} s of logging, "
+        f"{host.get('host_ckpt_s', 0.0):.0f} s of checkpoints)"
+    )
     for name in (
         "results.json",
         "report.md",
