@@ -282,7 +282,7 @@ def test_preact_guard_revives_dead_means_in_the_update():
     for weight in (0.0, 1.0):
         cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_preact_weight=weight)
         parts, state = _filled_lane(cfg, env)
-        assert float(state.preact_weight) == weight
+        assert float(state.preact_weight) == weight and float(state.preact_limit) == 3.0
         b = state.policy["heads"]["out"]["b"]  # [K, 2A]
         dead = b.at[:, : env.act_dim].set(30.0)
         out = {**state.policy["heads"]["out"], "b": dead}
@@ -310,6 +310,7 @@ def test_preact_guard_revives_dead_means_in_the_update():
         ("grad_clip_norm", -1.0),
         ("critic_torso", ()),
         ("policy_delay_steps", -1),
+        ("policy_preact_limit", 0.0),
     ],
 )
 def test_config_errors_name_field_and_value(field, value):

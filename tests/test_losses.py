@@ -260,6 +260,11 @@ def test_policy_loss_preact_guard_hand():
     guarded, _ = losses.policy_loss(p, {}, nets, obs, key, 0.0, preact_weight=2.0)
     np.testing.assert_allclose(guarded - base, 2.0 * 0.625, rtol=1e-5)
     np.testing.assert_allclose(aux["frac_tanh_dead"], 0.0)
+    # limit 3.5: penalty = mean([0.25, 0] x K) = 0.125; limit 5: nothing to penalise
+    for limit, penalty in ((3.5, 0.125), (5.0, 0.0)):
+        kw = dict(preact_weight=2.0, preact_limit=limit)
+        moved, _ = losses.policy_loss(p, {}, nets, obs, key, 0.0, **kw)
+        np.testing.assert_allclose(moved - base, 2.0 * penalty, rtol=1e-5, atol=1e-6)
 
 
 def test_preact_guard_revives_a_dead_head():

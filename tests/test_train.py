@@ -253,7 +253,14 @@ def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, caps
 @STRAIGHT
 def test_workdir_of_another_config_is_refused(straight_run, capsys):
     assert train.cli([TINY, "--config.seed=5", f"--workdir={straight_run}"]) == 2
-    assert "different config (fields ['seed'])" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "different config (fields ['seed']; seed: 0 -> 5)" in err
+    assert "resume it with its values (--config.seed=0," in err
+    # a nested field is named by its dotted path, as a changed default would be
+    assert train.cli([TINY, "--config.agent.discount=0.9", f"--workdir={straight_run}"]) == 2
+    err = capsys.readouterr().err
+    assert "(fields ['agent.discount']; agent.discount: 0.99 -> 0.9)" in err
+    assert "(--config.agent.discount=0.99, where a default changed" in err
 
 
 @STRAIGHT
@@ -529,17 +536,18 @@ def test_arms_parse_to_per_lane_rows():
     cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
     cfg.arms = (
         f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
-        "guard:policy_preact_weight=2"
+        "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5"
     )
     arms = configs.validate(cfg)["arms"]
     from hebijax.sacx.agent import kl_init_row
 
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
     assert rows == {
-        "base": [0, 0, 0, 0, 0],
-        "tr": [1, 1, 1, 0.5, 0],
-        "half": [0.5, 0, 0, 0, 0],
-        "guard": [0, 0, 0, 0, 2],
+        "base": [0, 0, 0, 0, 0, 3],
+        "tr": [1, 1, 1, 0.5, 0, 3],
+        "half": [0.5, 0, 0, 0, 0, 3],
+        "guard": [0, 0, 0, 0, 2, 3],
+        "guard5": [0, 0, 0, 0, 1, 5],
     }
 
 

@@ -174,12 +174,18 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> int | Non
                 f"--config.budget_episodes={cfg.budget_episodes}: --workdir={workdir} holds a "
                 f"run planned for {previous_budget}; a budget may grow on resume, not shrink"
             )
-        keys = (set(old) | set(resolved)) - RESUMABLE_CHANGES - {"budget_episodes"}
-        diff = sorted(k for k in keys if old.get(k) != resolved.get(k))
+        may_change = {"budget_episodes", *RESUMABLE_CHANGES}
+        diff = {
+            k: v
+            for k, v in config_changes(old, resolved).items()
+            if k.split(".")[0] not in may_change
+        }
         if diff:
+            hint = " ".join(f"--config.{k}={v['from']!r}" for k, v in diff.items())
             raise ConfigError(
-                f"--workdir={workdir}: holds a run of a different config (fields {diff}); "
-                "use another workdir"
+                f"--workdir={workdir}: holds a run of a different config (fields "
+                f"{sorted(diff)}; {describe_changes(diff)}); resume it with its values ({hint}, "
+                "where a default changed since it started) or use another workdir"
             )
     if write:
         path.write_text(json.dumps(resolved, indent=2, sort_keys=True))
@@ -347,6 +353,11 @@ def config_changes(old: dict, new: dict) -> dict[str, dict]:
     }
 
 
+def describe_changes(changes: dict[str, dict]) -> str:
+    """'field: old -> new, ...' of `config_changes` output."""
+    return ", ".join(f"{k}: {v['from']!r} -> {v['to']!r}" for k, v in changes.items())
+
+
 def _rows_up_to(path: pathlib.Path, field: str, limit: int) -> list[dict]:
     if not path.exists():
         return []
@@ -400,7 +411,7 @@ def branch_run_state(branch_from: str, exp: Experiment, cfg, workdir: pathlib.Pa
         "episodes": host["episodes"],
         "changed": config_changes(source_cfg, json.loads(cfg.to_json_best_effort())),
     }
-    changed = ", ".join(f"{k}: {v['from']!r} -> {v['to']!r}" for k, v in record["changed"].items())
+    changed = describe_changes(record["changed"])
     print(
         f"hebijax.train: branching {source} at chunk {host['chunk']} ({host['episodes']} "
         f"episodes) into {workdir}; changed: {changed or 'nothing'}",

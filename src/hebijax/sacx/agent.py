@@ -59,6 +59,7 @@ PER_LANE_FIELDS = (
     "policy_kl_mean_epsilon",
     "policy_kl_std_epsilon",
     "policy_preact_weight",
+    "policy_preact_limit",
 )
 # Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
 LANE_ROW = len(PER_LANE_FIELDS)
@@ -86,9 +87,11 @@ class AgentConfig:
     policy_kl_mean_epsilon: float | None = None
     policy_kl_std_epsilon: float | None = None
     policy_kl_dual_rate: float = 0.01
-    # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - 3)^2) over
-    # the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
+    # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - limit)^2)
+    # over the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
+    # The limit: 3 (tanh 0.995, tanh' 0.0099) by default; float32 tanh' is exactly 0 from ~8.
     policy_preact_weight: float = 0.0
+    policy_preact_limit: float = losses.PREACT_LIMIT
     # Critic warm-up: the first `policy_delay_steps` learner steps update the critic only (the
     # policy and its Adam state stay as initialised, so Adam's bias correction starts afresh at
     # the first policy step). 0 is the seed's joint start (Finding 6 probes a delay).
@@ -136,6 +139,7 @@ class AgentConfig:
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
         for name in ["policy_kl_mean_weight", "policy_kl_std_weight", "policy_preact_weight"]:
             _require(self, name, getattr(self, name) >= 0, ">= 0")
+        _require(self, "policy_preact_limit", self.policy_preact_limit > 0, "> 0")
         for part in ["mean", "std"]:
             eps = getattr(self, f"policy_kl_{part}_epsilon")
             _require(self, f"policy_kl_{part}_epsilon", eps is None or eps > 0, "None or > 0")
@@ -245,6 +249,7 @@ class TrainState:
     kl_weight: jax.Array  # [2] float32, trust-region weights (mean, std), adapted when epsilons set
     kl_epsilon: jax.Array  # [2] float32, KL targets (mean, std) in nats; 0 keeps that weight fixed
     preact_weight: jax.Array  # [] float32, weight of the saturation guard (0: off)
+    preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
     learner_step: jax.Array  # [] int32, learner updates done
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
@@ -318,11 +323,12 @@ def _key(data: jax.Array) -> jax.Array:
 
 def kl_init_row(config: AgentConfig) -> np.ndarray:
     """[LANE_ROW] float32 per-lane settings: the trust region's (mean, std) start weights, its
-    (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight; the
-    `kl_init` row of a lane that uses `config` (PER_LANE_FIELDS order)."""
+    (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight and
+    limit; the `kl_init` row of a lane that uses `config` (PER_LANE_FIELDS order)."""
     c = config
     eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
-    row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, c.policy_preact_weight]
+    guard = [c.policy_preact_weight, c.policy_preact_limit]
+    row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, *guard]
     return np.asarray(row, np.float32)
 
 
@@ -366,6 +372,7 @@ def _init_lane(
         kl_weight=kl_init[:2].astype(jnp.float32),
         kl_epsilon=kl_init[2:4].astype(jnp.float32),
         preact_weight=kl_init[4].astype(jnp.float32),
+        preact_limit=kl_init[5].astype(jnp.float32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
@@ -534,6 +541,7 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         kl_mean_weight=st.kl_weight[0],
         kl_std_weight=st.kl_weight[1],
         preact_weight=st.preact_weight,
+        preact_limit=st.preact_limit,
     )
     used_kl_weight = st.kl_weight
     kl_weight = jnp.stack(

@@ -120,13 +120,15 @@ def policy_loss(
     kl_mean_weight: float = 0.0,
     kl_std_weight: float = 0.0,
     preact_weight: float = 0.0,
+    preact_limit: float = PREACT_LIMIT,
 ) -> tuple[jax.Array, dict[str, jax.Array]]:
     """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen.
 
     With a target policy pi' and weights > 0, adds the trust region
     kl_mean_weight * KL_mean(pi' || pi) + kl_std_weight * KL_std(pi' || pi) (MPO's decoupled
     parts, `decoupled_gaussian_kl`), means over states and intentions; and with
-    preact_weight > 0 the saturation guard preact_weight * preact_penalty(z) (module docstring).
+    preact_weight > 0 the saturation guard preact_weight * preact_penalty(z, preact_limit)
+    (module docstring).
     aux reports both KLs (0 without a target policy), the fraction of saturated means and the
     fraction of dead tanh outputs (0 for nets without `policy_apply_preact`)."""
     if nets.policy_apply_preact is None:
@@ -145,7 +147,7 @@ def policy_loss(
         kl_mean, kl_std = jnp.mean(kl_m), jnp.mean(kl_s)
         loss = loss + kl_mean_weight * kl_mean + kl_std_weight * kl_std
     if z.size:
-        loss = loss + preact_weight * preact_penalty(z)
+        loss = loss + preact_weight * preact_penalty(z, preact_limit)
     saturated = jnp.mean((jnp.abs(mean) > SATURATED_MEAN).astype(mean.dtype))
     return loss, {
         "frac_tanh_dead": frac_tanh_dead(z) if z.size else jnp.zeros(()),
