@@ -349,6 +349,24 @@ def test_sigkill_during_save_leaves_previous_checkpoint(tmp_path):
         assert float(state["w"][0]) == float(step)
 
 
+def test_a_checkpoint_from_before_an_appended_field_restores_with_it_filled(tmp_path):
+    """An older state's leaves are a prefix of today's (fields are appended to TrainState): the
+    missing trailing leaf comes from `fill()`; without `fill`, or with leaves the state lacks,
+    the restore is refused with what is missing."""
+    old = {"a": np.arange(3, dtype=np.float32), "b": np.int32(7)}
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
+    ckpt.save(1, old, {"chunk": 1})
+    new_abstract = jax.eval_shape(lambda: old | {"z": np.float32(0)})  # "z" sorts last
+    state, host = ckpt.restore(new_abstract, fill=lambda: old | {"z": np.float32(3.0)})
+    np.testing.assert_array_equal(state["a"], old["a"])
+    assert int(state["b"]) == 7 and float(state["z"]) == 3.0 and host["chunk"] == 1
+    with pytest.raises(ValueError, match=re.escape("it lacks leaves ['00002']")):
+        ckpt.restore(new_abstract)
+    with pytest.raises(ValueError, match=re.escape("has leaves ['00001']")):
+        ckpt.restore(jax.eval_shape(lambda: {"a": old["a"]}), fill=lambda: old)
+    ckpt.close()
+
+
 def test_keep_period_keeps_past_checkpoints_beside_the_latest(tmp_path):
     # keep 2 latest, and every multiple of 3: after saving steps 1..7 -> 3, 6 and 6, 7
     ckpt = Checkpointer(tmp_path, keep=2, keep_period=3)

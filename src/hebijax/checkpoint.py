@@ -85,6 +85,24 @@ def _check_restored(items: dict, targets: dict) -> None:
             )
 
 
+def _missing_trailing(wanted: set[str], saved: set[str], fill, sharded: bool) -> set[str]:
+    """The wanted state items a checkpoint lacks, if they may come from a fresh state: all of
+    them after its last saved leaf (fields appended since), a `fill`, one process. Else an
+    error that says what is missing."""
+    missing, extra = wanted - saved, saved - wanted
+    if not missing and not extra:
+        return missing
+    trailing = not missing or min(missing) > max(saved, default="")
+    if extra or not trailing or fill is None or sharded:
+        raise ValueError(
+            f"the checkpoint does not fit this state: it lacks leaves {sorted(missing)[:8]} and "
+            f"has leaves {sorted(extra)[:8]} the state does not; it was written by another "
+            "version of hebijax (only fields appended to TrainState restore, from a fresh state "
+            "on one process)"
+        )
+    return missing
+
+
 def _sharded_restore_items(abstract_state) -> dict:
     """Restore targets with the abstract leaves' own shardings."""
     return {
@@ -191,8 +209,19 @@ class Checkpointer:
         self._manager.wait_until_finished()
         return saved
 
-    def restore(self, abstract_state, step: int | None = None):
+    def saved_items(self, step: int) -> set[str]:
+        """The state item keys (flat leaf indices) that checkpoint `step` holds on disk."""
+        path = pathlib.Path(self._manager.directory) / str(step) / "state"
+        return set(ocp.StandardCheckpointer().metadata(path).item_metadata)
+
+    def restore(self, abstract_state, step: int | None = None, fill=None):
         """(state, host) of `step` (default: latest) into the shapes of `abstract_state`.
+
+        A checkpoint written before fields were appended to the state (they are added at the end
+        of `TrainState`, so its leaves are a prefix of today's) restores with the missing
+        trailing leaves taken from `fill()`, a fresh state of the same run (the config's
+        values, as `configs.with_defaults` does for config.json). Without `fill`, or when the
+        leaves missing are not trailing, it is refused with what is missing.
 
         Leaves without shardings (`jax.eval_shape` output; one process only): the state is
         rebuilt from host copies by one jitted function, placed as a fresh state would be.
@@ -205,14 +234,20 @@ class Checkpointer:
             abstract_items = _sharded_restore_items(abstract_state)
         else:
             abstract_items = _host_restore_items(abstract_state)
+        missing = _missing_trailing(set(abstract_items), self.saved_items(step), fill, sharded)
+        on_disk = {k: v for k, v in abstract_items.items() if k not in missing}
         args = ocp.args.Composite(
-            state=ocp.args.StandardRestore(abstract_items), host=ocp.args.JsonRestore()
+            state=ocp.args.StandardRestore(on_disk), host=ocp.args.JsonRestore()
         )
         restored = self._manager.restore(step, args=args)
         if sharded:
             return _from_sharded_items(restored.state, abstract_state), restored.host
-        _check_restored(restored.state, abstract_items)
-        return _from_items(restored.state, abstract_state), restored.host
+        _check_restored(restored.state, on_disk)
+        items = dict(restored.state)
+        if missing:
+            fresh = _to_items(fill())
+            items |= {k: fresh[k] for k in missing}
+        return _from_items(items, abstract_state), restored.host
 
     def restore_host(self, step: int | None = None) -> dict:
         """The host counters of `step` (default: latest) alone, without the state."""

@@ -291,7 +291,7 @@ def restore_run(
     # read-only: a probe of a live run must not clean up the save the run has in flight
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints, read_only=True)
     try:
-        state, host = ckpt.restore(jax.eval_shape(exp.init_state), chunk)
+        state, host = ckpt.restore(jax.eval_shape(exp.init_state), chunk, fill=exp.init_state)
     except ValueError as err:  # e.g. a creature model or config of another hebijax version
         cause = (
             f"does --what-if {', '.join(f'{k}={v}' for k, v in what_if)} change its sizes?"

@@ -308,7 +308,7 @@ def restore_run_state(
     if jax.process_count() > 1:  # lanes of other processes: restore into the shards
         abstract = sharding.abstract_sharded(abstract, exp.mesh)
         barrier("restore")  # orbax's own syncs are collectives too
-    state, host = ckpt.restore(abstract, step)
+    state, host = ckpt.restore(abstract, step, fill=source.init_state)
     host = {k: v for k, v in host.items() if k != "budget_episodes"}
     if grows:
         state = exp.grow_replay(state)

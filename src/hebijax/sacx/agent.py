@@ -249,11 +249,13 @@ class TrainState:
     kl_weight: jax.Array  # [2] float32, trust-region weights (mean, std), adapted when epsilons set
     kl_epsilon: jax.Array  # [2] float32, KL targets (mean, std) in nats; 0 keeps that weight fixed
     preact_weight: jax.Array  # [] float32, weight of the saturation guard (0: off)
-    preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
     learner_step: jax.Array  # [] int32, learner updates done
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
     key: jax.Array  # [2] uint32, raw key data (jax.random.key_data)
+    # Fields added since checkpoints were first kept go here, at the end: an older checkpoint's
+    # leaves are then a prefix of today's, and it restores (`Checkpointer.restore(fill=...)`).
+    preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
 
 
 @dataclasses.dataclass(frozen=True)
