@@ -167,7 +167,8 @@ def table1(runs: Sequence[Run]) -> str:
         lines += [
             "",
             "Cells with several values (`;`): one per run, in the order of the Runs table, and "
-            "one per arm (`[arm]`, config.arms: the same seeds, one trust-region setting each). "
+            "one per arm (`[arm]`, config.arms: the same seeds, one setting of the per-lane "
+            "agent fields each). "
             "`[branch]`: a run branched from another (`--branch_from`), whose episodes up to "
             "the branch point are its source's, so not an independent seed.",
         ]
