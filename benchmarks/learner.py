@@ -144,8 +144,8 @@ def roofline(row: dict, matmul: float, memory: float) -> float:
 
 def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str, float]:
     state = filled_state(config, env, lanes)
-    cost = update_cost(config, env, state)
-    flops = cost["flops"]
+    counts = cost_fields(update_cost(config, env, state))
+    flops = counts["gflop_per_update"] * 1e9
     run = make_updates(config, env, num_updates)
     t0 = time.perf_counter()
     state = jax.block_until_ready(run(state))
@@ -162,21 +162,25 @@ def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str
         "update_ms": 1e3 * per_update,
         "per_lane_ms": 1e3 * per_update / lanes,
         "lane_updates_per_s": lanes / per_update,
-        "gflop_per_update": flops / 1e9,
-        "gb_per_update": cost["bytes"] / 1e9,
-        "flop_per_byte": flops / cost["bytes"],
+        **counts,
         "tflops": flops / per_update / 1e12,
+    }
+
+
+def cost_fields(cost: dict) -> dict[str, float]:
+    """A row's XLA columns from `update_cost` output."""
+    return {
+        "gflop_per_update": cost["flops"] / 1e9,
+        "gb_per_update": cost["bytes"] / 1e9,
+        "flop_per_byte": cost["flops"] / cost["bytes"],
     }
 
 
 def cost_lanes(config, env, lanes: int) -> dict[str, float]:
     """XLA's counts for one update of `lanes` lanes, nothing timed."""
-    cost = update_cost(config, env, filled_state(config, env, lanes))
     return {
         "lanes": lanes,
-        "gflop_per_update": cost["flops"] / 1e9,
-        "gb_per_update": cost["bytes"] / 1e9,
-        "flop_per_byte": cost["flops"] / cost["bytes"],
+        **cost_fields(update_cost(config, env, filled_state(config, env, lanes))),
     }
 
 
