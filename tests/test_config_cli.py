@@ -1,9 +1,11 @@
 """Command-line parsing and overrides of ml-collections configs give one-line, named errors."""
 
+import shlex
+
 import ml_collections
 import pytest
 
-from hebijax.config import ConfigError, apply_overrides, parse_value, split_cli
+from hebijax.config import ConfigError, apply_overrides, override_flag, parse_value, split_cli
 
 
 def _cfg():
@@ -34,6 +36,25 @@ def test_override_before_config_is_rejected():
 )
 def test_parse_value(raw, expected):
     assert parse_value(raw) == expected
+
+
+@pytest.mark.parametrize(
+    "value,flag",
+    [
+        (0.99, "--config.x=0.99"),
+        (None, "--config.x=None"),
+        (True, "--config.x=True"),
+        ("base;g:w=1", "'--config.x=base;g:w=1'"),  # ';' would end a shell command
+        ((400, 400), "'--config.x=(400, 400)'"),  # a space would split the word
+        ([400, 400], "'--config.x=[400, 400]'"),  # as config.json stores a tuple
+    ],
+)
+def test_override_flag_is_shell_quoted_and_parses_back(value, flag):
+    assert override_flag("x", value) == flag
+    (word,) = shlex.split(flag)  # one shell word, as pasted
+    _, overrides, _ = split_cli(["--config=e.py", word])
+    assert overrides[0][0] == "x"
+    assert parse_value(overrides[0][1]) == value
 
 
 def test_overrides_apply_with_type_promotion():

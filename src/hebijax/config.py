@@ -11,6 +11,7 @@ from __future__ import annotations
 import ast
 import importlib.util
 import pathlib
+import shlex
 from collections.abc import Iterable, Sequence
 
 import ml_collections
@@ -52,6 +53,14 @@ def parse_value(raw: str):
         return ast.literal_eval(text)
     except (ValueError, SyntaxError):
         return text
+
+
+def override_flag(dotted: str, value) -> str:
+    """The shell-quoted ``--config.dotted=value`` that sets `value` back (parse_value's
+    inverse): a string as itself, anything else as its Python literal, e.g.
+    ``'--config.arms=base;g:x=1'`` or ``'--config.agent.critic_torso=[400, 400]'``."""
+    text = value if isinstance(value, str) else repr(value)
+    return shlex.quote(f"--config.{dotted}={text}")
 
 
 def apply_overrides(cfg: ml_collections.ConfigDict, overrides: Iterable[tuple[str, str]]) -> None:

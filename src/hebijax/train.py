@@ -47,7 +47,13 @@ import numpy as np
 
 from hebijax import configs, evaluate, sharding
 from hebijax.checkpoint import Checkpointer, kept_steps
-from hebijax.config import ConfigError, apply_overrides, load_experiment, split_cli
+from hebijax.config import (
+    ConfigError,
+    apply_overrides,
+    load_experiment,
+    override_flag,
+    split_cli,
+)
 from hebijax.experiment import Experiment, build, sequence_records
 from hebijax.sacx.agent import WallClockPacer
 
@@ -181,7 +187,7 @@ def prepare_workdir(workdir: pathlib.Path, cfg, write: bool = True) -> int | Non
             if k.split(".")[0] not in may_change
         }
         if diff:
-            hint = " ".join(f"--config.{k}={v['from']!r}" for k, v in diff.items())
+            hint = " ".join(override_flag(k, v["from"]) for k, v in diff.items())
             raise ConfigError(
                 f"--workdir={workdir}: holds a run of a different config (fields "
                 f"{sorted(diff)}; {describe_changes(diff)}); resume it with its values ({hint}, "
