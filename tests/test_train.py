@@ -13,6 +13,7 @@ import time
 
 import jax
 import numpy as np
+import orbax.checkpoint as ocp
 import pytest
 
 from hebijax import configs, train
@@ -349,21 +350,47 @@ def test_sigkill_during_save_leaves_previous_checkpoint(tmp_path):
         assert float(state["w"][0]) == float(step)
 
 
-def test_a_checkpoint_from_before_an_appended_field_restores_with_it_filled(tmp_path):
-    """An older state's leaves are a prefix of today's (fields are appended to TrainState): the
-    missing trailing leaf comes from `fill()`; without `fill`, or with leaves the state lacks,
-    the restore is refused with what is missing."""
-    old = {"a": np.arange(3, dtype=np.float32), "b": np.int32(7)}
+def test_a_checkpoint_from_before_an_added_field_restores_with_it_filled(tmp_path):
+    """Items are named by leaf path: a field added anywhere (here between two old ones) comes
+    from `fill()`; without `fill`, or with leaves the state lacks, the restore is refused with
+    what is missing."""
+    old = {"a": np.arange(3, dtype=np.float32), "c": np.int32(7)}
     ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
     ckpt.save(1, old, {"chunk": 1})
-    new_abstract = jax.eval_shape(lambda: old | {"z": np.float32(0)})  # "z" sorts last
-    state, host = ckpt.restore(new_abstract, fill=lambda: old | {"z": np.float32(3.0)})
+    assert ckpt.saved_items(1) == {"a", "c"}
+    new_abstract = jax.eval_shape(lambda: old | {"b": np.float32(0)})  # "b" sorts in between
+    state, host = ckpt.restore(new_abstract, fill=lambda: old | {"b": np.float32(3.0)})
     np.testing.assert_array_equal(state["a"], old["a"])
-    assert int(state["b"]) == 7 and float(state["z"]) == 3.0 and host["chunk"] == 1
-    with pytest.raises(ValueError, match=re.escape("it lacks leaves ['00002']")):
+    assert int(state["c"]) == 7 and float(state["b"]) == 3.0 and host["chunk"] == 1
+    with pytest.raises(ValueError, match=re.escape("it lacks leaves ['b']")):
         ckpt.restore(new_abstract)
-    with pytest.raises(ValueError, match=re.escape("has leaves ['00001']")):
+    with pytest.raises(ValueError, match=re.escape("has leaves ['c']")):
         ckpt.restore(jax.eval_shape(lambda: {"a": old["a"]}), fill=lambda: old)
+    ckpt.close()
+
+
+def test_a_checkpoint_of_flat_index_items_still_restores(tmp_path):
+    """Checkpoints written before session 23 name items by flat leaf index ('00000', ...): they
+    restore as they did, with fields appended at the end filled; a field inserted elsewhere
+    shifts the indices, caught where a shape differs (the reason items are now named by path)."""
+    old = {"a": np.arange(3, dtype=np.float32), "c": np.int32(7)}
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
+    legacy = {f"{i:05d}": leaf for i, leaf in enumerate(jax.tree.leaves(old))}
+    ckpt._manager.save(  # the old layout, written the way the old `save` wrote it
+        1,
+        args=ocp.args.Composite(
+            state=ocp.args.StandardSave(legacy), host=ocp.args.JsonSave({"chunk": 1})
+        ),
+    )
+    ckpt._manager.wait_until_finished()
+    state, _ = ckpt.restore(jax.eval_shape(lambda: old))
+    assert int(state["c"]) == 7
+    appended = jax.eval_shape(lambda: old | {"z": np.float32(0)})  # "z" sorts last
+    state, _ = ckpt.restore(appended, fill=lambda: old | {"z": np.float32(2.0)})
+    assert int(state["c"]) == 7 and float(state["z"]) == 2.0
+    inserted = jax.eval_shape(lambda: old | {"b": np.zeros(5, np.float32)})  # "c" to index 2
+    with pytest.raises(ValueError, match=re.escape("checkpoint leaf 00001 has shape ()")):
+        ckpt.restore(inserted, fill=lambda: old | {"b": np.zeros(5, np.float32)})
     ckpt.close()
 
 

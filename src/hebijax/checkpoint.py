@@ -1,7 +1,8 @@
 """Atomic, resumable checkpoints of the whole run state with orbax.
 
 A checkpoint holds every lane's `TrainState` (parameters, optimiser states, target networks, replay,
-scheduler, env states, actor carry, raw RNG key data) plus a JSON item of host counters. orbax
+scheduler, env states, actor carry, raw RNG key data), each leaf an item named by its path in the
+state, plus a JSON item of host counters. orbax
 writes into ``<step>.orbax-checkpoint-tmp`` and renames it atomically when complete, so a process
 killed mid-save leaves the previous checkpoint as the latest restorable one.
 
@@ -25,10 +26,30 @@ import numpy as np
 import orbax.checkpoint as ocp
 
 
-def _to_items(state) -> dict:
-    """Non-empty leaves by flat index (orbax cannot store zero-size arrays, e.g. mjx.Data.act)."""
-    leaves = jax.tree.leaves(state)
-    return {f"{i:05d}": leaf for i, leaf in enumerate(leaves) if leaf.size > 0}
+def leaf_keys(state) -> list[str]:
+    """Each leaf's path in the state, e.g. 'policy_params.params.Dense_0.kernel': the name of
+    its checkpoint item, so a field added anywhere in `TrainState` leaves the others' names."""
+    paths = [p for p, _ in jax.tree_util.tree_flatten_with_path(state)[0]]
+    keys = [jax.tree_util.keystr(p, simple=True, separator=".") or "root" for p in paths]
+    if len(set(keys)) != len(keys):
+        raise ValueError("two leaves of the checkpointed state have one path name")
+    return keys
+
+
+def _legacy_keys(state) -> list[str]:
+    """The item names of checkpoints written before 2026-12-20 (session 23): flat leaf index."""
+    return [f"{i:05d}" for i in range(len(jax.tree.leaves(state)))]
+
+
+def _is_legacy(saved: set[str]) -> bool:
+    return bool(saved) and all(len(k) == 5 and k.isdigit() for k in saved)
+
+
+def _to_items(state, keys: list[str] | None = None) -> dict:
+    """Non-empty leaves by name (`leaf_keys` unless given; orbax cannot store zero-size arrays,
+    e.g. mjx.Data.act)."""
+    keys = leaf_keys(state) if keys is None else keys
+    return {k: leaf for k, leaf in zip(keys, jax.tree.leaves(state)) if leaf.size > 0}
 
 
 def _host_copy(x):
@@ -38,7 +59,7 @@ def _host_copy(x):
     return np.asarray(x)
 
 
-def _from_items(items: dict, abstract_state):
+def _from_items(items: dict, abstract_state, keys: list[str]):
     """Rebuild the state through one jitted function of host arrays, exactly as `init` builds
     it, so the restored leaves carry the same placement as a fresh state and the first chunk
     after a restore reuses the compiled program instead of compiling it again."""
@@ -47,19 +68,19 @@ def _from_items(items: dict, abstract_state):
 
     def rebuild(host_items):
         full = []
-        for i, leaf in enumerate(leaves):
+        for key, leaf in zip(keys, leaves):
             if leaf.size == 0:
                 full.append(jnp.zeros(leaf.shape, leaf.dtype))
             elif jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key):
-                full.append(jax.random.wrap_key_data(host_items[f"{i:05d}"]))
+                full.append(jax.random.wrap_key_data(host_items[key]))
             else:
-                full.append(host_items[f"{i:05d}"])
+                full.append(host_items[key])
         return jax.tree.unflatten(treedef, full)
 
     return jax.jit(rebuild)(host)
 
 
-def _host_restore_items(abstract_state) -> dict:
+def _host_restore_items(abstract_state, keys: list[str]) -> dict:
     """Restore targets that read into host numpy whatever topology wrote the checkpoint (a bare
     ShapeDtypeStruct takes the saved sharding, which orbax refuses when the devices differ, e.g.
     a run of 4 devices read on 1). `np.empty` only reserves pages; orbax allocates the result.
@@ -71,7 +92,7 @@ def _host_restore_items(abstract_state) -> dict:
             return jax.ShapeDtypeStruct(leaf.shape, leaf.dtype, sharding=device)
         return np.empty(leaf.shape, leaf.dtype)
 
-    return {k: target(v) for k, v in _to_items(abstract_state).items()}
+    return {k: target(v) for k, v in _to_items(abstract_state, keys).items()}
 
 
 def _check_restored(items: dict, targets: dict) -> None:
@@ -85,45 +106,45 @@ def _check_restored(items: dict, targets: dict) -> None:
             )
 
 
-def _missing_trailing(wanted: set[str], saved: set[str], fill, sharded: bool) -> set[str]:
-    """The wanted state items a checkpoint lacks, if they may come from a fresh state: all of
-    them after its last saved leaf (fields appended since), a `fill`, one process. Else an
-    error that says what is missing."""
+def _missing_items(wanted: set[str], saved: set[str], fill, sharded: bool, legacy: bool):
+    """The wanted state items a checkpoint lacks, if they may come from a fresh state: fields
+    added since it was written (for a legacy, index-named checkpoint only those after its last
+    leaf, i.e. appended), a `fill`, one process. Else an error that says what is missing."""
     missing, extra = wanted - saved, saved - wanted
     if not missing and not extra:
         return missing
-    trailing = not missing or min(missing) > max(saved, default="")
+    trailing = not legacy or not missing or min(missing) > max(saved, default="")
     if extra or not trailing or fill is None or sharded:
+        rule = "only fields appended to TrainState" if legacy else "only fields added since"
         raise ValueError(
             f"the checkpoint does not fit this state: it lacks leaves {sorted(missing)[:8]} and "
             f"has leaves {sorted(extra)[:8]} the state does not; it was written by another "
-            "version of hebijax (only fields appended to TrainState restore, from a fresh state "
-            "on one process)"
+            f"version of hebijax ({rule} restore, from a fresh state on one process)"
         )
     return missing
 
 
-def _sharded_restore_items(abstract_state) -> dict:
+def _sharded_restore_items(abstract_state, keys: list[str]) -> dict:
     """Restore targets with the abstract leaves' own shardings."""
     return {
         k: jax.ShapeDtypeStruct(v.shape, v.dtype, sharding=v.sharding)
-        for k, v in _to_items(abstract_state).items()
+        for k, v in _to_items(abstract_state, keys).items()
     }
 
 
-def _from_sharded_items(items: dict, abstract_state):
+def _from_sharded_items(items: dict, abstract_state, keys: list[str]):
     """Rebuild the state from restored global arrays, keeping each leaf's sharding (no host copy:
     on several processes each one holds only its own shards)."""
     leaves, treedef = jax.tree.flatten(abstract_state)
     full = []
-    for i, leaf in enumerate(leaves):
+    for key, leaf in zip(keys, leaves):
         is_key = jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key)
         if leaf.size == 0:
             raw = jax.eval_shape(jax.random.key_data, leaf) if is_key else leaf
             zeros = jax.jit(lambda r=raw: jnp.zeros(r.shape, r.dtype), out_shardings=leaf.sharding)
             x = zeros()
         else:
-            x = items[f"{i:05d}"]
+            x = items[key]
         if is_key and not jnp.issubdtype(x.dtype, jax.dtypes.prng_key):
             x = jax.random.wrap_key_data(x, impl=jax.random.key_impl(leaf))
         if x.sharding != leaf.sharding:  # e.g. a key on a 1-device mesh: a SingleDeviceSharding
@@ -210,18 +231,20 @@ class Checkpointer:
         return saved
 
     def saved_items(self, step: int) -> set[str]:
-        """The state item keys (flat leaf indices) that checkpoint `step` holds on disk."""
+        """The state item names (leaf paths; flat leaf indices before session 23) that
+        checkpoint `step` holds on disk."""
         path = pathlib.Path(self._manager.directory) / str(step) / "state"
         return set(ocp.StandardCheckpointer().metadata(path).item_metadata)
 
     def restore(self, abstract_state, step: int | None = None, fill=None):
         """(state, host) of `step` (default: latest) into the shapes of `abstract_state`.
 
-        A checkpoint written before fields were appended to the state (they are added at the end
-        of `TrainState`, so its leaves are a prefix of today's) restores with the missing
-        trailing leaves taken from `fill()`, a fresh state of the same run (the config's
-        values, as `configs.with_defaults` does for config.json). Without `fill`, or when the
-        leaves missing are not trailing, it is refused with what is missing.
+        Items are named by leaf path (`leaf_keys`). A checkpoint written before fields were
+        added to the state restores with the missing leaves taken from `fill()`, a fresh state
+        of the same run (the config's values, as `configs.with_defaults` does for
+        config.json). Without `fill`, or with items the state lacks, it is refused with what is
+        missing. Checkpoints from before session 23 name items by flat leaf index: they read
+        as before (fields appended at the end of `TrainState` fill).
 
         Leaves without shardings (`jax.eval_shape` output; one process only): the state is
         rebuilt from host copies by one jitted function, placed as a fresh state would be.
@@ -230,24 +253,27 @@ class Checkpointer:
         its own shards."""
         step = self.latest_step() if step is None else step
         sharded = _is_sharded_target(abstract_state)
+        saved = self.saved_items(step)
+        legacy = _is_legacy(saved)
+        keys = _legacy_keys(abstract_state) if legacy else leaf_keys(abstract_state)
         if sharded:
-            abstract_items = _sharded_restore_items(abstract_state)
+            abstract_items = _sharded_restore_items(abstract_state, keys)
         else:
-            abstract_items = _host_restore_items(abstract_state)
-        missing = _missing_trailing(set(abstract_items), self.saved_items(step), fill, sharded)
+            abstract_items = _host_restore_items(abstract_state, keys)
+        missing = _missing_items(set(abstract_items), saved, fill, sharded, legacy)
         on_disk = {k: v for k, v in abstract_items.items() if k not in missing}
         args = ocp.args.Composite(
             state=ocp.args.StandardRestore(on_disk), host=ocp.args.JsonRestore()
         )
         restored = self._manager.restore(step, args=args)
         if sharded:
-            return _from_sharded_items(restored.state, abstract_state), restored.host
+            return _from_sharded_items(restored.state, abstract_state, keys), restored.host
         _check_restored(restored.state, on_disk)
         items = dict(restored.state)
         if missing:
-            fresh = _to_items(fill())
+            fresh = _to_items(fill(), keys)
             items |= {k: fresh[k] for k in missing}
-        return _from_items(items, abstract_state), restored.host
+        return _from_items(items, abstract_state, keys), restored.host
 
     def restore_host(self, step: int | None = None) -> dict:
         """The host counters of `step` (default: latest) alone, without the state."""
