@@ -2,9 +2,9 @@
 
 A checkpoint holds every lane's `TrainState` (parameters, optimiser states, target networks, replay,
 scheduler, env states, actor carry, raw RNG key data), each leaf an item named by its path in the
-state, plus a JSON item of host counters. orbax
-writes into ``<step>.orbax-checkpoint-tmp`` and renames it atomically when complete, so a process
-killed mid-save leaves the previous checkpoint as the latest restorable one.
+state, plus a JSON item of host counters. orbax writes into ``<step>.orbax-checkpoint-tmp`` and
+renames it atomically when complete, so a process killed mid-save leaves the previous checkpoint
+as the latest restorable one.
 
 Several processes (hosts): every process constructs the `Checkpointer` and calls `save` and
 `restore` at the same steps (orbax synchronises them; process 0 writes the metadata and the JSON
@@ -27,8 +27,9 @@ import orbax.checkpoint as ocp
 
 
 def leaf_keys(state) -> list[str]:
-    """Each leaf's path in the state, e.g. 'policy_params.params.Dense_0.kernel': the name of
-    its checkpoint item, so a field added anywhere in `TrainState` leaves the others' names."""
+    """Each leaf's path in the state, e.g. 'policy.torso.layers.0.w' or 'preact_limit': the
+    name of its checkpoint item, so a field added anywhere in `TrainState` leaves the others'
+    names as they were."""
     paths = [p for p, _ in jax.tree_util.tree_flatten_with_path(state)[0]]
     keys = [jax.tree_util.keystr(p, simple=True, separator=".") or "root" for p in paths]
     if len(set(keys)) != len(keys):
@@ -49,7 +50,7 @@ def _to_items(state, keys: list[str] | None = None) -> dict:
     """Non-empty leaves by name (`leaf_keys` unless given; orbax cannot store zero-size arrays,
     e.g. mjx.Data.act)."""
     keys = leaf_keys(state) if keys is None else keys
-    return {k: leaf for k, leaf in zip(keys, jax.tree.leaves(state)) if leaf.size > 0}
+    return {k: leaf for k, leaf in zip(keys, jax.tree.leaves(state), strict=True) if leaf.size > 0}
 
 
 def _host_copy(x):
@@ -68,7 +69,7 @@ def _from_items(items: dict, abstract_state, keys: list[str]):
 
     def rebuild(host_items):
         full = []
-        for key, leaf in zip(keys, leaves):
+        for key, leaf in zip(keys, leaves, strict=True):
             if leaf.size == 0:
                 full.append(jnp.zeros(leaf.shape, leaf.dtype))
             elif jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key):
@@ -137,7 +138,7 @@ def _from_sharded_items(items: dict, abstract_state, keys: list[str]):
     on several processes each one holds only its own shards)."""
     leaves, treedef = jax.tree.flatten(abstract_state)
     full = []
-    for key, leaf in zip(keys, leaves):
+    for key, leaf in zip(keys, leaves, strict=True):
         is_key = jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key)
         if leaf.size == 0:
             raw = jax.eval_shape(jax.random.key_data, leaf) if is_key else leaf
