@@ -253,8 +253,9 @@ class TrainState:
     update_budget: jax.Array  # [] float32, accumulated U not yet spent (< 1)
     env_steps: jax.Array  # [] int32
     key: jax.Array  # [2] uint32, raw key data (jax.random.key_data)
-    # Fields added since checkpoints were first kept go here, at the end: an older checkpoint's
-    # leaves are then a prefix of today's, and it restores (`Checkpointer.restore(fill=...)`).
+    # New fields go here, at the end. Checkpoints name items by leaf path, so a field added
+    # anywhere restores from `Checkpointer.restore(fill=...)`; but checkpoints written before
+    # session 23 name them by flat index, and only fields appended here keep those readable.
     preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
 
 
