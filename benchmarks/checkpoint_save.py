@@ -9,8 +9,10 @@ write, atomic rename) of:
   is an empty replay cheaper to write?);
 - the state without its replay (`replay` replaced by an empty tree): the fixed cost of the
   remaining items.
-Each case is saved --saves times into a fresh directory (keep 1, as a run keeps 3); the median
-is reported with GB written and GB/s, and the seconds per episode at one save per chunk.
+Each case is saved with each of `--compression` (`log.checkpoint_compression`: orbax's zstd,
+or none) --saves times into a fresh directory (keep 1, as a run keeps 3); the median is
+reported with the state's GB, the GB on disk, GB/s, and the seconds per episode at one save
+per chunk.
 
 Usage:
     python benchmarks/checkpoint_save.py                                  # the Dog A/B state
@@ -41,6 +43,11 @@ def parse(argv=None):
         help="config override, repeatable (default: the two-arm Dog A/B of session 23)",
     )
     p.add_argument("--saves", type=int, default=3, help="timed saves per case (median)")
+    p.add_argument(
+        "--compression",
+        default="zstd,none",
+        help="comma-separated log.checkpoint_compression values to time (default: zstd,none)",
+    )
     p.add_argument("--dir", default=None, help="where to write (default: a temporary directory)")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     args = p.parse_args(argv)
@@ -48,6 +55,12 @@ def parse(argv=None):
         args.set = [] if args.spec != DOG_AB else ["arms=base;guard5:policy_preact_weight=1"]
     if args.saves < 1:
         p.error(f"--saves={args.saves}: must be >= 1")
+    from hebijax.checkpoint import COMPRESSIONS
+
+    args.compression = args.compression.split(",")
+    for name in args.compression:
+        if name not in COMPRESSIONS:
+            p.error(f"--compression={name!r}: allowed {COMPRESSIONS}")
     return args
 
 
@@ -61,20 +74,22 @@ def with_noisy_replay(state):
     return state.replace(replay=state.replay.replace(data=state.replay.data.replace(obs=noise)))
 
 
-def time_saves(state, directory: pathlib.Path, saves: int) -> float:
-    """Median seconds of `saves` Checkpointer.save calls of `state` (steps 1..saves)."""
+def time_saves(state, directory: pathlib.Path, saves: int, compression: str):
+    """(median seconds of `saves` Checkpointer.save calls of `state` (steps 1..saves), GB that
+    the last one left on disk)."""
     from hebijax.checkpoint import Checkpointer
 
     shutil.rmtree(directory, ignore_errors=True)
-    ckpt = Checkpointer(directory, keep=1)
+    ckpt = Checkpointer(directory, keep=1, compression=compression)
     times = []
     for step in range(1, saves + 1):
         start = time.perf_counter()
         ckpt.save(step, state, {"chunk": step})
         times.append(time.perf_counter() - start)
     ckpt.close()
+    on_disk = sum(f.stat().st_size for f in directory.rglob("*") if f.is_file()) / 1e9
     shutil.rmtree(directory, ignore_errors=True)
-    return sorted(times)[len(times) // 2]
+    return sorted(times)[len(times) // 2], on_disk
 
 
 def cases(state) -> list[tuple[str, object]]:
@@ -86,7 +101,15 @@ def cases(state) -> list[tuple[str, object]]:
     ]
 
 
-HEADERS = ["case", "GB", "save s (median)", "GB/s", "s per episode at 1 save/chunk"]
+HEADERS = [
+    "case",
+    "compression",
+    "GB",
+    "GB on disk",
+    "save s (median)",
+    "GB/s",
+    "s per episode at 1 save/chunk",
+]
 
 
 def main(argv=None) -> None:
@@ -100,10 +123,11 @@ def main(argv=None) -> None:
     for name, tree in cases(state):
         tree = jax.block_until_ready(tree)
         gb = common.tree_bytes(tree) / 1e9
-        save_s = time_saves(tree, root / "ckpt", args.saves)
-        per_episode = save_s * exp.env_config.episode_steps / exp.chunk_steps
-        rows.append([name, gb, save_s, gb / save_s, per_episode])
-        print(f"{name}: {gb:.3f} GB in {save_s:.2f} s", flush=True)
+        for compression in args.compression:
+            save_s, disk = time_saves(tree, root / "ckpt", args.saves, compression)
+            per_episode = save_s * exp.env_config.episode_steps / exp.chunk_steps
+            rows.append([name, compression, gb, disk, save_s, gb / save_s, per_episode])
+            print(f"{name}, {compression}: {gb:.3f} GB in {save_s:.2f} s", flush=True)
     body = (
         f"spec `{args.spec}`, overrides `{' '.join(args.set) or '(none)'}`, "
         f"{exp.num_lanes} lanes, {args.saves} saves per case into `{root}`\n\n"

@@ -25,8 +25,11 @@ def test_cases_change_only_the_replay(tmp_path):
     assert jax.tree.leaves(without.replay) == []
     n_replay = len(jax.tree.leaves(state.replay))
     assert len(jax.tree.leaves(without)) == len(jax.tree.leaves(state)) - n_replay
-    # the timing saves really write, and leave nothing behind
-    assert bench.time_saves(without, tmp_path / "ckpt", saves=2) > 0
+    # the timing saves really write (zstd shrinks the empty replay, none does not), and leave
+    # nothing behind
+    seconds, zstd_gb = bench.time_saves(whole, tmp_path / "ckpt", saves=2, compression="zstd")
+    _, none_gb = bench.time_saves(whole, tmp_path / "ckpt", saves=1, compression="none")
+    assert seconds > 0 and zstd_gb < none_gb
     assert not (tmp_path / "ckpt").exists()
 
 
@@ -35,3 +38,10 @@ def test_bad_save_count_is_refused(capsys):
         bench.parse(["--saves=0"])
     assert err.value.code == 2
     assert "--saves=0: must be >= 1" in capsys.readouterr().err
+
+
+def test_unknown_compression_is_refused_by_name(capsys):
+    with pytest.raises(SystemExit) as err:
+        bench.parse(["--compression=zstd,lz4"])
+    assert err.value.code == 2
+    assert "--compression='lz4': allowed ('zstd', 'none')" in capsys.readouterr().err

@@ -17,7 +17,7 @@ import orbax.checkpoint as ocp
 import pytest
 
 from hebijax import configs, train
-from hebijax.checkpoint import Checkpointer
+from hebijax.checkpoint import Checkpointer, leaf_keys
 from hebijax.config import load_experiment
 
 EXPERIMENTS = pathlib.Path(__file__).resolve().parents[1] / "experiments"
@@ -91,6 +91,7 @@ MALFORMED = [
     (["--config.env.max_speed_scale=0"], "config.env.max_speed_scale"),
     (["--config.log.keep_checkpoints=0"], "config.log.keep_checkpoints"),
     (["--config.log.keep_period_chunks=-1"], "config.log.keep_period_chunks"),
+    (["--config.log.checkpoint_compression=lz4"], "config.log.checkpoint_compression"),
     (["--config.eval.success_rate=2"], "config.eval.success_rate"),
     (["--config.h_lift=0"], "config.h_lift"),
     (["--config.tasks=stand_upright,walk_forward"], "config.agent.scheduler"),
@@ -369,20 +370,61 @@ def test_a_checkpoint_from_before_an_added_field_restores_with_it_filled(tmp_pat
     ckpt.close()
 
 
+def _save_as_before_session24(directory, step, items):
+    """Write a checkpoint as `Checkpointer.save` did before session 24: orbax's default
+    handler for the state (StandardSave, zstd) and a JSON host item."""
+    manager = ocp.CheckpointManager(directory)
+    manager.save(
+        step,
+        args=ocp.args.Composite(
+            state=ocp.args.StandardSave(items), host=ocp.args.JsonSave({"chunk": step})
+        ),
+    )
+    manager.wait_until_finished()
+    manager.close()
+
+
+def test_a_checkpoint_written_before_session24_restores(tmp_path):
+    """The state item's handler changed (StandardSave to PyTreeSave, for the compression
+    option): what the old handler wrote restores exactly, its host counters too."""
+    old = {"a": np.arange(3, dtype=np.float32), "b": {"c": np.int32(7)}}
+    _save_as_before_session24(
+        tmp_path / "ckpt", 4, dict(zip(leaf_keys(old), jax.tree.leaves(old), strict=True))
+    )
+    state, host = Checkpointer(tmp_path / "ckpt", keep=1).restore(jax.eval_shape(lambda: old))
+    np.testing.assert_array_equal(state["a"], old["a"])
+    assert int(state["b"]["c"]) == 7 and host == {"chunk": 4}
+
+
+@pytest.mark.parametrize("compression", ["zstd", "none"])
+def test_checkpoint_compression_round_trips_and_decides_the_bytes_on_disk(tmp_path, compression):
+    """log.checkpoint_compression: both codecs restore bitwise; a repetitive 64 KiB array
+    takes under 16 KiB on disk with zstd and at least its 64 KiB without."""
+    state = {"x": np.tile(np.arange(16, dtype=np.float32), 1024)}  # 65536 bytes
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1, compression=compression)
+    ckpt.save(1, state, {"chunk": 1})
+    restored, host = ckpt.restore(jax.eval_shape(lambda: state))
+    ckpt.close()
+    np.testing.assert_array_equal(restored["x"], state["x"])
+    assert host == {"chunk": 1}
+    files = (tmp_path / "ckpt" / "1" / "state").rglob("*")
+    on_disk = sum(f.stat().st_size for f in files if f.is_file())
+    assert on_disk < 16384 if compression == "zstd" else on_disk >= 65536, on_disk
+
+
+def test_an_unknown_checkpoint_compression_is_refused_by_name(tmp_path):
+    with pytest.raises(ValueError, match=r"config.log.checkpoint_compression='lz4'.*zstd"):
+        Checkpointer(tmp_path, keep=1, compression="lz4")
+
+
 def test_a_checkpoint_of_flat_index_items_still_restores(tmp_path):
     """Checkpoints written before session 23 name items by flat leaf index ('00000', ...): they
     restore as they did, with fields appended at the end filled; a field inserted elsewhere
     shifts the indices, caught where a shape differs (the reason items are now named by path)."""
     old = {"a": np.arange(3, dtype=np.float32), "c": np.int32(7)}
-    ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
     legacy = {f"{i:05d}": leaf for i, leaf in enumerate(jax.tree.leaves(old))}
-    ckpt._manager.save(  # the old layout, written the way the old `save` wrote it
-        1,
-        args=ocp.args.Composite(
-            state=ocp.args.StandardSave(legacy), host=ocp.args.JsonSave({"chunk": 1})
-        ),
-    )
-    ckpt._manager.wait_until_finished()
+    _save_as_before_session24(tmp_path / "ckpt", 1, legacy)  # the old layout, the old way
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
     state, _ = ckpt.restore(jax.eval_shape(lambda: old))
     assert int(state["c"]) == 7
     appended = jax.eval_shape(lambda: old | {"z": np.float32(0)})  # "z" sorts last

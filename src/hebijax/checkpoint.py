@@ -171,6 +171,14 @@ def _is_sharded_target(abstract_state) -> bool:
     return given > 0
 
 
+# How the state's arrays are written. "zstd" (orbax's default, what every checkpoint before
+# 2026-12-21 holds) or "none". A replay compresses little once it holds data (float noise in
+# benchmarks/checkpoint_save.py: 0.97 of 1.23 GB) and zstd runs on the host's cores, so "none"
+# saves a full replay faster for ~25 % more disk (benchmarks/NOTES.md, session 24). Reading
+# does not depend on it: each array's metadata names its codec.
+COMPRESSIONS = ("zstd", "none")
+
+
 class _DropReadOnlyNotice(logging.Filter):
     def filter(self, record: logging.LogRecord) -> bool:
         return not str(record.msg).startswith("Given directory is read only")
@@ -196,8 +204,17 @@ class Checkpointer:
     (a branch's source) without saving, deleting or cleaning anything there."""
 
     def __init__(
-        self, directory: pathlib.Path, keep: int, keep_period: int = 0, read_only: bool = False
+        self,
+        directory: pathlib.Path,
+        keep: int,
+        keep_period: int = 0,
+        read_only: bool = False,
+        compression: str = "zstd",
     ):
+        if compression not in COMPRESSIONS:
+            raise ValueError(
+                f"config.log.checkpoint_compression={compression!r}: allowed {COMPRESSIONS}"
+            )
         if keep < 1:
             raise ValueError(f"config.log.keep_checkpoints={keep}: must be >= 1")
         if keep_period < 0:
@@ -211,9 +228,13 @@ class Checkpointer:
             create=not read_only,
             read_only=read_only,
         )
+        handlers = {
+            "state": ocp.PyTreeCheckpointHandler(use_compression=compression == "zstd"),
+            "host": ocp.JsonCheckpointHandler(),
+        }
         with _quiet_read_only_notice():
             self._manager = ocp.CheckpointManager(
-                pathlib.Path(directory).absolute(), options=options
+                pathlib.Path(directory).absolute(), options=options, item_handlers=handlers
             )
 
     def latest_step(self) -> int | None:
@@ -225,7 +246,7 @@ class Checkpointer:
 
     def save(self, step: int, state, host: dict) -> bool:
         args = ocp.args.Composite(
-            state=ocp.args.StandardSave(_to_items(state)), host=ocp.args.JsonSave(host)
+            state=ocp.args.PyTreeSave(_to_items(state)), host=ocp.args.JsonSave(host)
         )
         saved = self._manager.save(step, args=args)
         self._manager.wait_until_finished()
@@ -263,8 +284,10 @@ class Checkpointer:
             abstract_items = _host_restore_items(abstract_state, keys)
         missing = _missing_items(set(abstract_items), saved, fill, sharded, legacy)
         on_disk = {k: v for k, v in abstract_items.items() if k not in missing}
+        restore_args = ocp.checkpoint_utils.construct_restore_args(on_disk)
         args = ocp.args.Composite(
-            state=ocp.args.StandardRestore(on_disk), host=ocp.args.JsonRestore()
+            state=ocp.args.PyTreeRestore(on_disk, restore_args=restore_args),
+            host=ocp.args.JsonRestore(),
         )
         restored = self._manager.restore(step, args=args)
         if sharded:

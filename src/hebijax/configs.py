@@ -86,6 +86,9 @@ def base_config() -> ml_collections.ConfigDict:
             # > 0: also keep every checkpoint whose chunk is a multiple of this (past policies
             # for benchmarks/policy_probe.py --chunk; ~80 MB each for one Daisy4 lane)
             "keep_period_chunks": 0,
+            # how the checkpoint's arrays are written: "zstd" (orbax's default) or "none"
+            # (faster saves of a replay that holds data, ~25 % more disk; benchmarks/NOTES.md)
+            "checkpoint_compression": "zstd",
             "tensorboard": True,
         }
     )
@@ -248,7 +251,7 @@ def _with_action_ranges(creature, text: str):
 
 def validate(cfg) -> dict:
     """Check every field; returns the built pieces: creature, tasks, env and agent configs."""
-    from hebijax import creatures, tasks
+    from hebijax import checkpoint, creatures, tasks
     from hebijax.env import EnvConfig
     from hebijax.sacx.agent import AgentConfig
 
@@ -271,6 +274,11 @@ def validate(cfg) -> dict:
     for name in ("log.checkpoint_every_chunks", "log.keep_checkpoints"):
         _int_at_least(cfg, name)
     _int_at_least(cfg, "log.keep_period_chunks", 0)
+    if cfg.log.checkpoint_compression not in checkpoint.COMPRESSIONS:
+        raise ConfigError(
+            f"config.log.checkpoint_compression={cfg.log.checkpoint_compression!r}: "
+            f"allowed {checkpoint.COMPRESSIONS}"
+        )
     creature = creatures.load(cfg.creature, terrain=cfg.terrain)
     creature = _with_action_ranges(creature, cfg.action_ranges)
     impl = cfg.get("physics_impl", "jax")

@@ -490,7 +490,10 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     if primary:
         prepare_workdir(workdir, cfg)
     ckpt = Checkpointer(
-        workdir / "checkpoints", cfg.log.keep_checkpoints, cfg.log.keep_period_chunks
+        workdir / "checkpoints",
+        cfg.log.keep_checkpoints,
+        cfg.log.keep_period_chunks,
+        compression=cfg.log.checkpoint_compression,
     )
     if ckpt.latest_step() is not None:
         check_branch_record(workdir, branch_from)
