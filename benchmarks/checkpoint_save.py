@@ -1,18 +1,21 @@
-"""Benchmark: what one synchronous checkpoint of a run's state costs, split three ways.
+"""Benchmark: what one synchronous checkpoint of a run's state costs, split by what it writes.
 
 `hebijax.train` saves the whole `TrainState` after every chunk (`log.checkpoint_every_chunks`,
-default 1): parameters, optimiser states and the replay, which holds the run's whole budget per
-lane. For the state of a real experiment this times `Checkpointer.save` (device to host, orbax
-write, atomic rename) of:
-- the whole state, as a run saves it (its replay all zeros, as at a run's start);
-- the whole state with the replay's observations filled with noise (a full replay's bytes:
-  is an empty replay cheaper to write?);
-- the state without its replay (`replay` replaced by an empty tree): the fixed cost of the
-  remaining items.
-Each case is saved with each of `--compression` (`log.checkpoint_compression`: orbax's zstd,
-or none) --saves times into a fresh directory (keep 1, as a run keeps 3); the median is
-reported with the state's GB, the GB on disk, GB/s, and the seconds per episode at one save
-per chunk.
+default 1). On one process the replay's slots go to `checkpoint.ReplayRows` (a base of every
+slot that is not all zeros at a process's first save, then per save a delta of the slots written
+since the last one) and the rest to orbax; on several processes (and before session 24) the
+whole replay is an orbax item. For the state of a real experiment this times `Checkpointer.save`
+(device to host, write, atomic rename) of:
+- a first save (a base) with the replay all zeros (a run's start) and with its observations as
+  noise (a branch, or a resumed process whose replay is full);
+- a save one chunk after the last (a delta: the chunk's new slots), replay noise: every later
+  save of a run;
+- the replay inside the orbax item (`replay_rows=False`), zeros and noise, for comparison;
+- the state without its replay: the fixed cost of the remaining items.
+The orbax cases run with each of `--compression` (`log.checkpoint_compression`: zstd or none;
+replay entries are plain .npy). Each case is saved --saves times (keep 1); the median is
+reported with the state's GB, the GB on disk, GB/s, and the seconds per episode at one save per
+chunk.
 
 Usage:
     python benchmarks/checkpoint_save.py                                  # the Dog A/B state
@@ -74,30 +77,65 @@ def with_noisy_replay(state):
     return state.replace(replay=state.replay.replace(data=state.replay.data.replace(obs=noise)))
 
 
-def time_saves(state, directory: pathlib.Path, saves: int, compression: str):
-    """(median seconds of `saves` Checkpointer.save calls of `state` (steps 1..saves), GB that
-    the last one left on disk)."""
+MODES = ("first", "delta", "inside")  # a base entry, a delta entry, the replay in orbax
+
+
+def advanced(state, segments: int):
+    """`state` with `segments` more committed replay segments per lane (positions only: a
+    delta writes the slots they name, whatever they hold)."""
+    r = state.replay
+    slots = r.data.log_b.shape[1]
+    return state.replace(
+        replay=r.replace(pos=(r.pos + segments) % slots, committed=r.committed + segments)
+    )
+
+
+def time_saves(state, directory: pathlib.Path, saves: int, compression: str, mode: str, chunk=0):
+    """(median seconds of `saves` Checkpointer.save calls of `state`, GB on disk after the last
+    one). `mode` "first": each save into a fresh directory (a base entry); "delta": after one
+    untimed save, each save `chunk` segments on (a delta); "inside": the replay in orbax."""
     from hebijax.checkpoint import Checkpointer
 
+    times, on_disk = [], 0.0
     shutil.rmtree(directory, ignore_errors=True)
-    ckpt = Checkpointer(directory, keep=1, compression=compression)
-    times = []
+    ckpt = Checkpointer(directory, keep=1, compression=compression, replay_rows=mode != "inside")
+    if mode == "delta":
+        ckpt.save(0, state, {"chunk": 0})
     for step in range(1, saves + 1):
+        if mode == "first":
+            ckpt.close()
+            shutil.rmtree(directory, ignore_errors=True)
+            ckpt = Checkpointer(directory, keep=1, compression=compression)
+        elif mode == "delta":
+            state = advanced(state, chunk)
         start = time.perf_counter()
         ckpt.save(step, state, {"chunk": step})
         times.append(time.perf_counter() - start)
     ckpt.close()
-    on_disk = sum(f.stat().st_size for f in directory.rglob("*") if f.is_file()) / 1e9
+    if mode == "delta":  # the entries of the timed saves alone
+        entries = [directory / "replay" / str(step) for step in range(1, saves + 1)]
+        on_disk = sum(_bytes(e) for e in entries) / saves
+        on_disk += _bytes(directory / str(saves))
+    else:
+        on_disk = _bytes(directory)
     shutil.rmtree(directory, ignore_errors=True)
-    return sorted(times)[len(times) // 2], on_disk
+    return sorted(times)[len(times) // 2], on_disk / 1e9
 
 
-def cases(state) -> list[tuple[str, object]]:
-    without = state.replace(replay=())
+def _bytes(path: pathlib.Path) -> int:
+    return sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
+
+
+def cases(state) -> list[tuple[str, object, str]]:
+    """(name, state, mode) of each case."""
+    noisy, without = with_noisy_replay(state), state.replace(replay=())
     return [
-        ("whole state (replay zeros)", state),
-        ("whole state (replay obs noise)", with_noisy_replay(state)),
-        ("without the replay", without),
+        ("first save (base), replay zeros", state, "first"),
+        ("first save (base), replay obs noise", noisy, "first"),
+        ("a save one chunk on (delta), replay obs noise", noisy, "delta"),
+        ("replay inside orbax, zeros", state, "inside"),
+        ("replay inside orbax, obs noise", noisy, "inside"),
+        ("without the replay", without, "inside"),
     ]
 
 
@@ -105,7 +143,7 @@ HEADERS = [
     "case",
     "compression",
     "GB",
-    "GB on disk",
+    "GB on disk per save",
     "save s (median)",
     "GB/s",
     "s per episode at 1 save/chunk",
@@ -120,11 +158,12 @@ def main(argv=None) -> None:
     state = jax.block_until_ready(exp.init_state())
     root = pathlib.Path(args.dir or tempfile.mkdtemp(prefix="ckpt_bench_"))
     rows = []
-    for name, tree in cases(state):
+    chunk = exp.chunk_steps // exp.agent_config.segment_length  # segments per lane per chunk
+    for name, tree, mode in cases(state):
         tree = jax.block_until_ready(tree)
         gb = common.tree_bytes(tree) / 1e9
         for compression in args.compression:
-            save_s, disk = time_saves(tree, root / "ckpt", args.saves, compression)
+            save_s, disk = time_saves(tree, root / "ckpt", args.saves, compression, mode, chunk)
             per_episode = save_s * exp.env_config.episode_steps / exp.chunk_steps
             rows.append([name, compression, gb, disk, save_s, gb / save_s, per_episode])
             print(f"{name}, {compression}: {gb:.3f} GB in {save_s:.2f} s", flush=True)

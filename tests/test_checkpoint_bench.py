@@ -15,22 +15,34 @@ bench = importlib.util.module_from_spec(_SPEC)
 _SPEC.loader.exec_module(bench)
 
 
-def test_cases_change_only_the_replay(tmp_path):
+def test_cases_change_only_the_replay_and_the_saves_write_what_they_say(tmp_path):
     exp = bench.common.build_experiment("experiments/tiny.py", {}, [])
     state = exp.init_state()
-    (_, whole), (_, noisy), (_, without) = bench.cases(state)
+    by_name = {name: (tree, mode) for name, tree, mode in bench.cases(state)}
+    noisy, _ = by_name["first save (base), replay obs noise"]
+    without, _ = by_name["without the replay"]
     obs = np.asarray(noisy.replay.data.obs)
     assert obs.shape == state.replay.data.obs.shape and obs.dtype == state.replay.data.obs.dtype
-    assert np.all(np.asarray(whole.replay.data.obs) == 0) and 0 < obs.min() and obs.max() < 1
+    assert np.all(np.asarray(state.replay.data.obs) == 0) and 0 < obs.min() and obs.max() < 1
     assert jax.tree.leaves(without.replay) == []
     n_replay = len(jax.tree.leaves(state.replay))
     assert len(jax.tree.leaves(without)) == len(jax.tree.leaves(state)) - n_replay
-    # the timing saves really write (zstd shrinks the empty replay, none does not), and leave
-    # nothing behind
-    seconds, zstd_gb = bench.time_saves(whole, tmp_path / "ckpt", saves=2, compression="zstd")
-    _, none_gb = bench.time_saves(whole, tmp_path / "ckpt", saves=1, compression="none")
-    assert seconds > 0 and zstd_gb < none_gb
-    assert not (tmp_path / "ckpt").exists()
+    slots = state.replay.data.log_b.shape[1]
+    moved = bench.advanced(state, 3)
+    np.testing.assert_array_equal(moved.replay.pos, (state.replay.pos + 3) % slots)
+
+    # bytes per save: a base of an empty replay is tiny, of a noisy one the whole replay; a
+    # delta of one chunk lies between; zstd shrinks the empty replay inside orbax, none does not
+    def disk(tree, mode, compression="zstd"):
+        seconds, gb = bench.time_saves(tree, tmp_path / "ckpt", 2, compression, mode, chunk=2)
+        assert seconds > 0 and not (tmp_path / "ckpt").exists()  # nothing left behind
+        return gb
+
+    obs_gb = obs.nbytes / 1e9
+    empty_base, full_base = disk(state, "first"), disk(noisy, "first")
+    assert full_base - empty_base > 0.9 * obs_gb  # the base holds every (noisy) slot
+    assert empty_base < disk(noisy, "delta") < full_base
+    assert disk(state, "inside", "zstd") < disk(state, "inside", "none")
 
 
 def test_bad_save_count_is_refused(capsys):

@@ -310,7 +310,9 @@ def test_branch_records_its_changes_and_refuses_what_cannot_fit(straight_run, tm
         assert not (tmp_path / "refused").exists()  # a refused branch writes nothing
     assert train.cli([TINY, f"--branch_from={src}@2", f"--workdir={src}"]) == 2
     assert "already holds a run (not a branch)" in capsys.readouterr().err
-    assert sorted(int(p.name) for p in (src / "checkpoints").iterdir()) == [2, 3, 4]
+    steps = sorted(int(p.name) for p in (src / "checkpoints").iterdir() if p.name.isdigit())
+    assert steps == [2, 3, 4]  # the source's checkpoints and replay entries are as they were
+    assert sorted(int(p.name) for p in (src / "checkpoints" / "replay").iterdir()) == [1, 2, 3, 4]
 
 
 _SAVER = textwrap.dedent(

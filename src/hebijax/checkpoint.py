@@ -17,8 +17,12 @@ process then reads only its own shards.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import json
 import logging
+import os
 import pathlib
+import shutil
 
 import jax
 import jax.numpy as jnp
@@ -179,6 +183,170 @@ def _is_sharded_target(abstract_state) -> bool:
 COMPRESSIONS = ("zstd", "none")
 
 
+# The replay's segments (`replay.data`: most of a run's bytes, growing as it fills) are kept
+# outside orbax's items on one process, so that a save writes what changed since the last one.
+REPLAY_DATA = "replay.data."
+REPLAY_POS, REPLAY_COMMITTED = "replay.pos", "replay.committed"
+
+
+@dataclasses.dataclass(frozen=True)
+class _RowsMark:
+    """Where the replay stood at the last entry written or read: what the next delta starts at."""
+
+    step: int
+    slots: int  # S + 1 slots per lane
+    pos: tuple[int, ...]  # per lane
+    committed: tuple[int, ...]  # per lane
+
+
+class ReplayRows:
+    """The replay's slots as entries beside the checkpoints, `<directory>/replay/<step>/`.
+
+    Each save of step k writes one entry before orbax saves the rest of the state:
+    - a *delta*: the slots from the last entry's `pos` to this one's, the slot being filled
+      included (lanes step in lockstep, so one slot list serves every lane);
+    - a *base*: every slot that is not all zeros (a fresh run's first base is empty), when no
+      delta can be told: the first save of a process that did not restore an entry, after the
+      replay grew (a budget extended), or if lanes' positions differ.
+    Restoring step k applies the latest base at or before k and the deltas after it, checked to
+    form a chain (each entry starts where the one before ended) that ends at k's `committed`.
+    An entry is written as `<step>.tmp` and renamed; entries after the last one of this run's
+    timeline (a crash between an entry and its checkpoint) are removed by the next save."""
+
+    def __init__(self, directory: pathlib.Path, read_only: bool):
+        self.directory = pathlib.Path(directory)
+        self._read_only = read_only
+        self._mark: _RowsMark | None = None
+
+    def steps(self) -> list[int]:
+        if not self.directory.is_dir():
+            return []
+        return sorted(int(p.name) for p in self.directory.iterdir() if p.name.isdigit())
+
+    def write(self, step: int, data: dict, pos: np.ndarray, committed: np.ndarray, floor: int):
+        """Write entry `step` of the replay slots `data` ({key: [E, S+1, ...]}); `floor`: the
+        last step of this timeline (entries after it and before `step` are stale)."""
+        slots = next(iter(data.values())).shape[1]
+        pos, committed = tuple(int(p) for p in pos), tuple(int(c) for c in committed)
+        floor = max(floor, self._mark.step if self._mark else 0)
+        for stale in self.directory.glob("*.tmp"):
+            shutil.rmtree(stale)
+        for old in self.steps():
+            if old > floor:
+                shutil.rmtree(self.directory / str(old))
+        index, kind = self._delta_slots(slots, pos, committed), "delta"
+        if index is None:
+            index, kind = _nonzero_slots(data), "base"
+        start = self._mark if kind == "delta" else None
+        meta = {
+            "kind": kind,
+            "slots": slots,
+            "pos_from": list(start.pos if start else pos),
+            "committed_from": list(start.committed if start else committed),
+            "pos": list(pos),
+            "committed": list(committed),
+        }
+        tmp = self.directory / f"{step}.tmp"
+        tmp.mkdir(parents=True)
+        np.save(tmp / "slots.npy", index)
+        for key, x in data.items():
+            np.save(tmp / f"{key}.npy", np.asarray(jnp.take(x, jnp.asarray(index), axis=1)))
+        (tmp / "meta.json").write_text(json.dumps(meta))
+        os.replace(tmp, self.directory / str(step))
+        self._mark = _RowsMark(step, slots, pos, committed)
+
+    def _delta_slots(self, slots: int, pos: tuple, committed: tuple) -> np.ndarray | None:
+        """Slot indices written since the mark, or None if they cannot be told."""
+        mark = self._mark
+        if mark is None or mark.slots != slots or len(set(pos)) != 1 or len(set(mark.pos)) != 1:
+            return None
+        new = {c - m for c, m in zip(committed, mark.committed, strict=True)}
+        if (
+            len(new) != 1
+            or not 0 <= (n := new.pop()) < slots
+            or (mark.pos[0] + n) % slots != pos[0]
+        ):
+            return None
+        return ((mark.pos[0] + np.arange(n + 1)) % slots).astype(np.int64)
+
+    def read(self, step: int, targets: dict, committed: np.ndarray) -> dict:
+        """{key: host array} of the replay slots at checkpoint `step`, in `targets`' shapes."""
+        chain = self._chain(step)
+        out = {k: np.zeros(t.shape, t.dtype) for k, t in targets.items()}
+        expected = [int(c) for c in np.asarray(committed).reshape(-1)]
+        if chain[-1][1]["committed"] != expected:
+            raise ValueError(
+                f"replay entry {chain[-1][0]} ends at committed {chain[-1][1]['committed']}, "
+                f"checkpoint {step} holds {expected}: {self.directory} belongs to another run"
+            )
+        for entry, meta in chain:
+            if meta["slots"] != next(iter(out.values())).shape[1]:
+                raise ValueError(
+                    f"replay entry {entry} has {meta['slots']} slots per lane; the target state "
+                    f"has {next(iter(out.values())).shape[1]}"
+                )
+            where = self.directory / str(entry)
+            index = np.load(where / "slots.npy")
+            for key, x in out.items():
+                rows = np.load(where / f"{key}.npy")
+                want = (x.shape[0], len(index), *x.shape[2:])
+                if rows.shape != want or rows.dtype != x.dtype:
+                    raise ValueError(
+                        f"replay entry {entry}, leaf {key}: shape {rows.shape} {rows.dtype}, "
+                        f"the target state wants {want} {x.dtype}"
+                    )
+                x[:, index] = rows
+        if not self._read_only:
+            meta = chain[-1][1]
+            mark = _RowsMark(step, meta["slots"], tuple(meta["pos"]), tuple(meta["committed"]))
+            self._mark = mark
+        return out
+
+    def _chain(self, step: int) -> list[tuple[int, dict]]:
+        """[(entry step, meta)] from the latest base at or before `step` to `step`."""
+        entries = [s for s in self.steps() if s <= step]
+        if step not in entries:
+            raise ValueError(
+                f"checkpoint {step} keeps its replay in {self.directory}, which has no entry "
+                f"{step} (entries: {self.steps()[-8:]})"
+            )
+        metas = {
+            s: json.loads((self.directory / str(s) / "meta.json").read_text()) for s in entries
+        }
+        bases = [s for s in entries if metas[s]["kind"] == "base"]
+        if not bases:
+            raise ValueError(f"replay entries in {self.directory}: no base at or before {step}")
+        chain = [(s, metas[s]) for s in entries if s >= bases[-1]]
+        for (a, before), (b, after) in zip(chain[:-1], chain[1:], strict=True):
+            if after["committed_from"] != before["committed"] or after["pos_from"] != before["pos"]:
+                raise ValueError(
+                    f"replay entries {a} and {b} in {self.directory} do not join (entry {b} "
+                    f"starts at committed {after['committed_from']}, {a} ends at "
+                    f"{before['committed']}): an entry is missing"
+                )
+        return chain
+
+
+def _has_lane_replay(items: dict) -> bool:
+    """True for a run's state: replay leaves [E, S+1, ...] beside positions [E]."""
+    pos = items.get(REPLAY_POS)
+    data = [v for k, v in items.items() if k.startswith(REPLAY_DATA)]
+    if pos is None or REPLAY_COMMITTED not in items or not data or np.ndim(pos) != 1:
+        return False
+    return all(x.ndim >= 2 and x.shape[0] == pos.shape[0] for x in data)
+
+
+def _nonzero_slots(data: dict) -> np.ndarray:
+    """Indices of the slots that hold a nonzero value in any lane and leaf (the rest restore
+    as zeros, exactly)."""
+    used = None
+    for x in data.values():
+        flat = jnp.reshape(x, (x.shape[0], x.shape[1], -1))
+        here = jnp.any(flat != 0, axis=(0, 2))
+        used = here if used is None else used | here
+    return np.nonzero(np.asarray(used))[0].astype(np.int64)
+
+
 class _DropReadOnlyNotice(logging.Filter):
     def filter(self, record: logging.LogRecord) -> bool:
         return not str(record.msg).startswith("Given directory is read only")
@@ -210,6 +378,7 @@ class Checkpointer:
         keep_period: int = 0,
         read_only: bool = False,
         compression: str = "zstd",
+        replay_rows: bool = True,
     ):
         if compression not in COMPRESSIONS:
             raise ValueError(
@@ -236,6 +405,10 @@ class Checkpointer:
             self._manager = ocp.CheckpointManager(
                 pathlib.Path(directory).absolute(), options=options, item_handlers=handlers
             )
+        # several processes: each holds only its lanes, so the replay stays an orbax item
+        self._rows = None
+        if replay_rows and jax.process_count() == 1:
+            self._rows = ReplayRows(pathlib.Path(directory).absolute() / "replay", read_only)
 
     def latest_step(self) -> int | None:
         return self._manager.latest_step()
@@ -245,9 +418,15 @@ class Checkpointer:
         return sorted(self._manager.all_steps())
 
     def save(self, step: int, state, host: dict) -> bool:
-        args = ocp.args.Composite(
-            state=ocp.args.PyTreeSave(_to_items(state)), host=ocp.args.JsonSave(host)
-        )
+        """Save `state` and the JSON-able `host` counters as checkpoint `step`. A run's replay
+        slots go to `ReplayRows` first (one process), the rest to orbax."""
+        items = _to_items(state)
+        if self._rows is not None and _has_lane_replay(items):
+            data = {k: items.pop(k) for k in [k for k in items if k.startswith(REPLAY_DATA)]}
+            pos = np.asarray(items[REPLAY_POS])
+            committed = np.asarray(items[REPLAY_COMMITTED])
+            self._rows.write(step, data, pos, committed, floor=self.latest_step() or 0)
+        args = ocp.args.Composite(state=ocp.args.PyTreeSave(items), host=ocp.args.JsonSave(host))
         saved = self._manager.save(step, args=args)
         self._manager.wait_until_finished()
         return saved
@@ -282,18 +461,33 @@ class Checkpointer:
             abstract_items = _sharded_restore_items(abstract_state, keys)
         else:
             abstract_items = _host_restore_items(abstract_state, keys)
-        missing = _missing_items(set(abstract_items), saved, fill, sharded, legacy)
-        on_disk = {k: v for k, v in abstract_items.items() if k not in missing}
+        replay_keys = {k for k in abstract_items if k.startswith(REPLAY_DATA)}
+        from_rows = set() if legacy or replay_keys & saved else replay_keys
+        if from_rows and self._rows is None:
+            raise ValueError(
+                f"checkpoint {step} keeps its replay beside it in replay/ (written on one "
+                "process): restore it on one process"
+            )
+        missing = _missing_items(set(abstract_items) - from_rows, saved, fill, sharded, legacy)
+        on_disk = {
+            k: v for k, v in abstract_items.items() if k not in missing and k not in from_rows
+        }
         restore_args = ocp.checkpoint_utils.construct_restore_args(on_disk)
         args = ocp.args.Composite(
             state=ocp.args.PyTreeRestore(on_disk, restore_args=restore_args),
             host=ocp.args.JsonRestore(),
         )
         restored = self._manager.restore(step, args=args)
-        if sharded:
-            return _from_sharded_items(restored.state, abstract_state, keys), restored.host
-        _check_restored(restored.state, on_disk)
         items = dict(restored.state)
+        if from_rows:
+            targets = {k: abstract_items[k] for k in from_rows}
+            rows = self._rows.read(step, targets, np.asarray(items[REPLAY_COMMITTED]))
+            if sharded:
+                rows = {k: jax.device_put(v, targets[k].sharding) for k, v in rows.items()}
+            items |= rows
+        if sharded:
+            return _from_sharded_items(items, abstract_state, keys), restored.host
+        _check_restored(restored.state, on_disk)
         if missing:
             fresh = _to_items(fill(), keys)
             items |= {k: fresh[k] for k in missing}
