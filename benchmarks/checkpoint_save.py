@@ -14,8 +14,9 @@ whole replay is an orbax item. For the state of a real experiment this times `Ch
 - the state without its replay: the fixed cost of the remaining items.
 The orbax cases run with each of `--compression` (`log.checkpoint_compression`: zstd or none;
 replay entries are plain .npy). Each case is saved --saves times (keep 1); the median is
-reported with the state's GB, the GB on disk, GB/s, and the seconds per episode at one save per
-chunk.
+reported with the state's GB, the GB one save leaves on disk (orbax's checkpoint and the
+replay entry apart; OCDBT's file layout varies by tens of KB from save to save), GB/s, and the
+seconds per episode at one save per chunk.
 
 Usage:
     python benchmarks/checkpoint_save.py                                  # the Dog A/B state
@@ -25,6 +26,8 @@ Usage:
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import pathlib
 import shutil
 import tempfile
@@ -91,12 +94,13 @@ def advanced(state, segments: int):
 
 
 def time_saves(state, directory: pathlib.Path, saves: int, compression: str, mode: str, chunk=0):
-    """(median seconds of `saves` Checkpointer.save calls of `state`, GB on disk after the last
-    one). `mode` "first": each save into a fresh directory (a base entry); "delta": after one
+    """(median seconds of `saves` Checkpointer.save calls of `state`, GB of the last one's orbax
+    checkpoint, GB of its replay entry (mean over the timed saves for deltas; 0 inside)).
+    `mode` "first": each save into a fresh directory (a base entry); "delta": after one
     untimed save, each save `chunk` segments on (a delta); "inside": the replay in orbax."""
     from hebijax.checkpoint import Checkpointer
 
-    times, on_disk = [], 0.0
+    times = []
     shutil.rmtree(directory, ignore_errors=True)
     ckpt = Checkpointer(directory, keep=1, compression=compression, replay_rows=mode != "inside")
     if mode == "delta":
@@ -112,18 +116,22 @@ def time_saves(state, directory: pathlib.Path, saves: int, compression: str, mod
         ckpt.save(step, state, {"chunk": step})
         times.append(time.perf_counter() - start)
     ckpt.close()
-    if mode == "delta":  # the entries of the timed saves alone
-        entries = [directory / "replay" / str(step) for step in range(1, saves + 1)]
-        on_disk = sum(_bytes(e) for e in entries) / saves
-        on_disk += _bytes(directory / str(saves))
-    else:
-        on_disk = _bytes(directory)
+    orbax_gb = _bytes(directory / str(saves)) / 1e9
+    timed = [directory / "replay" / str(step) for step in range(1, saves + 1)]
+    timed = [e for e in timed if e.exists()] or timed  # "first" keeps only the last directory
+    entry_gb = sum(_bytes(e) for e in timed) / len(timed) / 1e9
     shutil.rmtree(directory, ignore_errors=True)
-    return sorted(times)[len(times) // 2], on_disk / 1e9
+    return sorted(times)[len(times) // 2], orbax_gb, entry_gb
 
 
 def _bytes(path: pathlib.Path) -> int:
-    return sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
+    """Bytes of the files under `path` (0 if absent)."""
+    total = 0
+    for root, _, files in os.walk(path):
+        for name in files:
+            with contextlib.suppress(FileNotFoundError):  # orbax may still tidy its tmp files
+                total += os.stat(os.path.join(root, name)).st_size
+    return total
 
 
 def cases(state) -> list[tuple[str, object, str]]:
@@ -143,7 +151,8 @@ HEADERS = [
     "case",
     "compression",
     "GB",
-    "GB on disk per save",
+    "orbax GB per save",
+    "replay entry GB per save",
     "save s (median)",
     "GB/s",
     "s per episode at 1 save/chunk",
@@ -163,9 +172,12 @@ def main(argv=None) -> None:
         tree = jax.block_until_ready(tree)
         gb = common.tree_bytes(tree) / 1e9
         for compression in args.compression:
-            save_s, disk = time_saves(tree, root / "ckpt", args.saves, compression, mode, chunk)
+            save_s, orbax_gb, entry_gb = time_saves(
+                tree, root / "ckpt", args.saves, compression, mode, chunk
+            )
             per_episode = save_s * exp.env_config.episode_steps / exp.chunk_steps
-            rows.append([name, compression, gb, disk, save_s, gb / save_s, per_episode])
+            row = [name, compression, gb, orbax_gb, entry_gb, save_s, gb / save_s, per_episode]
+            rows.append(row)
             print(f"{name}, {compression}: {gb:.3f} GB in {save_s:.2f} s", flush=True)
     body = (
         f"spec `{args.spec}`, overrides `{' '.join(args.set) or '(none)'}`, "

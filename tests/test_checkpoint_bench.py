@@ -31,18 +31,20 @@ def test_cases_change_only_the_replay_and_the_saves_write_what_they_say(tmp_path
     moved = bench.advanced(state, 3)
     np.testing.assert_array_equal(moved.replay.pos, (state.replay.pos + 3) % slots)
 
-    # bytes per save: a base of an empty replay is tiny, of a noisy one the whole replay; a
-    # delta of one chunk lies between; zstd shrinks the empty replay inside orbax, none does not
-    def disk(tree, mode, compression="zstd"):
-        seconds, gb = bench.time_saves(tree, tmp_path / "ckpt", 2, compression, mode, chunk=2)
-        assert seconds > 0 and not (tmp_path / "ckpt").exists()  # nothing left behind
-        return gb
+    # a replay entry's bytes (plain .npy, exact; orbax's OCDBT files vary by tens of KB): an
+    # empty base holds no slot, a noisy base every slot, a delta of 2 segments 3 slots
+    slot_bytes = obs[0, 0].nbytes  # one slot's observations, one lane
 
-    obs_gb = obs.nbytes / 1e9
-    empty_base, full_base = disk(state, "first"), disk(noisy, "first")
-    assert full_base - empty_base > 0.9 * obs_gb  # the base holds every (noisy) slot
-    assert empty_base < disk(noisy, "delta") < full_base
-    assert disk(state, "inside", "zstd") < disk(state, "inside", "none")
+    def entry(tree, mode):
+        seconds, orbax_gb, entry_gb = bench.time_saves(tree, tmp_path / "ckpt", 2, "zstd", mode, 2)
+        assert seconds > 0 and orbax_gb > 0 and not (tmp_path / "ckpt").exists()
+        return entry_gb * 1e9
+
+    lanes = obs.shape[0]
+    assert entry(state, "first") < slot_bytes  # headers and an empty slot list
+    assert entry(noisy, "first") > obs.nbytes
+    assert 3 * lanes * slot_bytes < entry(noisy, "delta") < 4 * lanes * slot_bytes + 4096
+    assert entry(noisy, "inside") == 0
 
 
 def test_bad_save_count_is_refused(capsys):

@@ -250,7 +250,7 @@ class ReplayRows:
         tmp.mkdir(parents=True)
         np.save(tmp / "slots.npy", index)
         for key, x in data.items():
-            np.save(tmp / f"{key}.npy", np.asarray(jnp.take(x, jnp.asarray(index), axis=1)))
+            np.save(tmp / f"{key}.npy", _slot_rows(x, index, gather_on_device=kind == "delta"))
         (tmp / "meta.json").write_text(json.dumps(meta))
         os.replace(tmp, self.directory / str(step))
         self._mark = _RowsMark(step, slots, pos, committed)
@@ -336,15 +336,28 @@ def _has_lane_replay(items: dict) -> bool:
     return all(x.ndim >= 2 and x.shape[0] == pos.shape[0] for x in data)
 
 
+def _slot_rows(x, index: np.ndarray, gather_on_device: bool) -> np.ndarray:
+    """x[:, index] on the host. A delta's few slots are gathered on the device (only they
+    travel); a base's many are indexed on the host copy (no second replay in device memory)."""
+    if gather_on_device:
+        return np.asarray(jnp.take(x, jnp.asarray(index), axis=1))
+    return np.asarray(x)[:, index]
+
+
+@jax.jit
+def _used_slots(x: jax.Array) -> jax.Array:
+    """[E, S+1, ...] -> [S+1] bool: the slot holds a nonzero value in some lane (one fused
+    reduction, no temporary of x's size)."""
+    return jnp.any(jnp.reshape(x, (x.shape[0], x.shape[1], -1)) != 0, axis=(0, 2))
+
+
 def _nonzero_slots(data: dict) -> np.ndarray:
     """Indices of the slots that hold a nonzero value in any lane and leaf (the rest restore
     as zeros, exactly)."""
-    used = None
+    used = np.zeros(next(iter(data.values())).shape[1], bool)
     for x in data.values():
-        flat = jnp.reshape(x, (x.shape[0], x.shape[1], -1))
-        here = jnp.any(flat != 0, axis=(0, 2))
-        used = here if used is None else used | here
-    return np.nonzero(np.asarray(used))[0].astype(np.int64)
+        used |= np.asarray(_used_slots(x))
+    return np.nonzero(used)[0].astype(np.int64)
 
 
 class _DropReadOnlyNotice(logging.Filter):
