@@ -447,8 +447,7 @@ class Checkpointer:
     def saved_items(self, step: int) -> set[str]:
         """The state item names (leaf paths; flat leaf indices before session 23) that
         checkpoint `step` holds on disk."""
-        path = pathlib.Path(self._manager.directory) / str(step) / "state"
-        return set(ocp.StandardCheckpointer().metadata(path).item_metadata)
+        return set(self._manager.item_metadata(step)["state"].keys())
 
     def restore(self, abstract_state, step: int | None = None, fill=None):
         """(state, host) of `step` (default: latest) into the shapes of `abstract_state`.
