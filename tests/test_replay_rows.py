@@ -169,3 +169,15 @@ def test_a_checkpoint_with_the_replay_inside_restores(tmp_path):
     assert not (tmp_path / "ckpt" / "replay").exists()
     got, _ = Checkpointer(tmp_path / "ckpt", keep=1).restore(jax.eval_shape(fresh_state))
     assert_same(got, state)
+
+
+def test_a_step_saved_again_is_left_as_it_was(tmp_path):
+    """orbax does not overwrite a saved step; its replay entry is not rewritten either."""
+    rng = np.random.default_rng(6)
+    first = advance(fresh_state(), 2, rng)
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=3)
+    assert ckpt.save(1, first, {"chunk": 1})
+    assert not ckpt.save(1, advance(first, 1, rng), {"chunk": 1})
+    got, _ = ckpt.restore(jax.eval_shape(fresh_state), 1)
+    assert_same(got, first)
+    ckpt.close()

@@ -4,7 +4,9 @@ A checkpoint holds every lane's `TrainState` (parameters, optimiser states, targ
 scheduler, env states, actor carry, raw RNG key data), each leaf an item named by its path in the
 state, plus a JSON item of host counters. orbax writes into ``<step>.orbax-checkpoint-tmp`` and
 renames it atomically when complete, so a process killed mid-save leaves the previous checkpoint
-as the latest restorable one.
+as the latest restorable one. On one process the replay's slots are not orbax items: they go to
+`ReplayRows` entries beside the checkpoints (`<directory>/replay/<step>/`), each save writing
+only the slots written since the last one, so a save's cost does not grow as the replay fills.
 
 Several processes (hosts): every process constructs the `Checkpointer` and calls `save` and
 `restore` at the same steps (orbax synchronises them; process 0 writes the metadata and the JSON
@@ -432,7 +434,10 @@ class Checkpointer:
 
     def save(self, step: int, state, host: dict) -> bool:
         """Save `state` and the JSON-able `host` counters as checkpoint `step`. A run's replay
-        slots go to `ReplayRows` first (one process), the rest to orbax."""
+        slots go to `ReplayRows` first (one process), the rest to orbax. A step that is saved
+        already is left as it is (False), as orbax leaves it."""
+        if step in self._manager.all_steps():
+            return False
         items = _to_items(state)
         if self._rows is not None and _has_lane_replay(items):
             data = {k: items.pop(k) for k in [k for k in items if k.startswith(REPLAY_DATA)]}
@@ -457,7 +462,9 @@ class Checkpointer:
         of the same run (the config's values, as `configs.with_defaults` does for
         config.json). Without `fill`, or with items the state lacks, it is refused with what is
         missing. Checkpoints from before session 23 name items by flat leaf index: they read
-        as before (fields appended at the end of `TrainState` fill).
+        as before (fields appended at the end of `TrainState` fill). The replay's slots come
+        from the `ReplayRows` entries when the checkpoint holds none (written on one process
+        since session 24), else from the checkpoint itself.
 
         Leaves without shardings (`jax.eval_shape` output; one process only): the state is
         rebuilt from host copies by one jitted function, placed as a fresh state would be.
