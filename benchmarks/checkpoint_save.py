@@ -80,9 +80,6 @@ def with_noisy_replay(state):
     return state.replace(replay=state.replay.replace(data=state.replay.data.replace(obs=noise)))
 
 
-MODES = ("first", "delta", "inside")  # a base entry, a delta entry, the replay in orbax
-
-
 def advanced(state, segments: int):
     """`state` with `segments` more committed replay segments per lane (positions only: a
     delta writes the slots they name, whatever they hold)."""

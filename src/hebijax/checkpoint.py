@@ -177,11 +177,12 @@ def _is_sharded_target(abstract_state) -> bool:
     return given > 0
 
 
-# How the state's arrays are written. "zstd" (orbax's default, what every checkpoint before
-# 2026-12-21 holds) or "none". A replay compresses little once it holds data (float noise in
-# benchmarks/checkpoint_save.py: 0.97 of 1.23 GB) and zstd runs on the host's cores, so "none"
-# saves a full replay faster for ~25 % more disk (benchmarks/NOTES.md, session 24). Reading
-# does not depend on it: each array's metadata names its codec.
+# How the orbax items' arrays are written. "zstd" (orbax's default, what every checkpoint
+# before 2026-12-21 holds) or "none". It matters where the replay is an orbax item (several
+# processes): a replay that holds data compresses little (float noise: 0.97 of 1.23 GB) and
+# zstd runs on the host's cores, so "none" saves it faster for ~25 % more disk. On one process
+# (replay in `ReplayRows`) the two cost about the same (benchmarks/NOTES.md, session 24).
+# Reading does not depend on it: each array's metadata names its codec.
 COMPRESSIONS = ("zstd", "none")
 
 
@@ -275,6 +276,7 @@ class ReplayRows:
         """{key: host array} of the replay slots at checkpoint `step`, in `targets`' shapes."""
         chain = self._chain(step)
         out = {k: np.zeros(t.shape, t.dtype) for k, t in targets.items()}
+        slots = next(iter(out.values())).shape[1]
         expected = [int(c) for c in np.asarray(committed).reshape(-1)]
         if chain[-1][1]["committed"] != expected:
             raise ValueError(
@@ -282,10 +284,10 @@ class ReplayRows:
                 f"checkpoint {step} holds {expected}: {self.directory} belongs to another run"
             )
         for entry, meta in chain:
-            if meta["slots"] != next(iter(out.values())).shape[1]:
+            if meta["slots"] != slots:
                 raise ValueError(
                     f"replay entry {entry} has {meta['slots']} slots per lane; the target state "
-                    f"has {next(iter(out.values())).shape[1]}"
+                    f"has {slots}"
                 )
             where = self.directory / str(entry)
             index = np.load(where / "slots.npy")

@@ -86,8 +86,9 @@ def base_config() -> ml_collections.ConfigDict:
             # > 0: also keep every checkpoint whose chunk is a multiple of this (past policies
             # for benchmarks/policy_probe.py --chunk; ~80 MB each for one Daisy4 lane)
             "keep_period_chunks": 0,
-            # how the checkpoint's arrays are written: "zstd" (orbax's default) or "none"
-            # (faster saves of a replay that holds data, ~25 % more disk; benchmarks/NOTES.md)
+            # how the orbax items' arrays are written: "zstd" (orbax's default) or "none"
+            # (faster saves where the replay is an orbax item, i.e. several processes;
+            # benchmarks/NOTES.md)
             "checkpoint_compression": "zstd",
             "tensorboard": True,
         }
