@@ -55,16 +55,19 @@ def entry(tmp_path, step):
 def test_every_kept_step_restores_exactly_through_a_wrapped_ring(tmp_path):
     rng, state, saved = np.random.default_rng(0), fresh_state(), {}
     ckpt = Checkpointer(tmp_path / "ckpt", keep=10)
-    for step, segments in enumerate([0, 2, 3, 1, 4, 2], start=1):  # 12 segments > 5 slots
+    for step, segments in enumerate([3, 3, 1, 2, 2, 1], start=1):  # 12 segments > 5 slots
         state = advance(state, segments, rng)
         ckpt.save(step, state, {"chunk": step})
         saved[step] = state
     ckpt.close()
-    # a base first (nothing written yet: no slot), then deltas of the new slots plus `pos`'s
-    assert entry(tmp_path, 1)["kind"] == "base"
-    assert [entry(tmp_path, s)["kind"] for s in range(2, 7)] == ["delta"] * 5
-    rows = np.load(tmp_path / "ckpt" / "replay" / "3" / "slots.npy")
-    np.testing.assert_array_equal(rows, [2, 3, 4, 0])  # 3 new after pos 2, then pos 0
+    # a base first, then deltas of the new slots plus `pos`'s, until the chain has written
+    # as many slots as the ring holds (committed 9 - 3 >= 5 at step 4): a base again
+    kinds = [entry(tmp_path, s)["kind"] for s in range(1, 7)]
+    assert kinds == ["base", "delta", "delta", "base", "delta", "delta"]
+    rows = np.load(tmp_path / "ckpt" / "replay" / "2" / "slots.npy")
+    np.testing.assert_array_equal(rows, [3, 4, 0, 1])  # 3 new after pos 3, across the wrap
+    rows = np.load(tmp_path / "ckpt" / "replay" / "5" / "slots.npy")
+    np.testing.assert_array_equal(rows, [4, 0, 1])
     abstract = jax.eval_shape(fresh_state)
     reader = Checkpointer(tmp_path / "ckpt", keep=10, read_only=True)
     for step, want in saved.items():
@@ -104,9 +107,9 @@ def test_resume_after_a_crash_between_an_entry_and_its_checkpoint(tmp_path):
     state, host = resumed.restore(jax.eval_shape(fresh_state))
     assert host == {"chunk": 2}
     assert_same(state, at_2)
-    state = advance(state, 3, rng)  # another chunk than the lost one
+    state = advance(state, 2, rng)  # another chunk than the lost one
     resumed.save(3, state, {"chunk": 3})
-    assert entry(tmp_path, 3)["kind"] == "delta" and entry(tmp_path, 3)["committed"] == [7, 7]
+    assert entry(tmp_path, 3)["kind"] == "delta" and entry(tmp_path, 3)["committed"] == [6, 6]
     assert not (tmp_path / "ckpt" / "replay" / "4").exists()  # the stale entry is gone
     resumed.close()
     got, _ = Checkpointer(tmp_path / "ckpt", keep=3, read_only=True).restore(
@@ -128,10 +131,7 @@ def test_a_grown_replay_and_unequal_lanes_write_a_base(tmp_path):
     ckpt = Checkpointer(tmp_path / "ckpt", keep=5)
     state = advance(state, 2, rng)
     ckpt.save(1, state, {"chunk": 1})
-    grown = jax.tree.map(np.copy, state)  # one more slot per lane (a budget extended)
-    for k in ("obs", "truncated"):
-        x = grown["replay"]["data"][k]
-        grown["replay"]["data"][k] = np.concatenate([x, np.zeros_like(x[:, :1])], axis=1)
+    grown = _grown(state)
     ckpt.save(2, grown, {"chunk": 2})
     assert entry(tmp_path, 2)["kind"] == "base" and entry(tmp_path, 2)["slots"] == SLOTS + 1
     skewed = advance(state, 1, rng)
@@ -181,3 +181,61 @@ def test_a_step_saved_again_is_left_as_it_was(tmp_path):
     got, _ = ckpt.restore(jax.eval_shape(fresh_state), 1)
     assert_same(got, first)
     ckpt.close()
+
+
+def _grown(state):
+    """`state` with one more slot per lane (a budget extended)."""
+    grown = jax.tree.map(np.copy, state)
+    for k in ("obs", "truncated"):
+        x = grown["replay"]["data"][k]
+        grown["replay"]["data"][k] = np.concatenate([x, np.zeros_like(x[:, :1])], axis=1)
+    return grown
+
+
+def test_entries_that_no_kept_checkpoint_reads_are_removed(tmp_path):
+    """After a budget extension the old chain goes once orbax has deleted its checkpoints."""
+    rng, state = np.random.default_rng(7), fresh_state()
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=2)
+    for step in (1, 2):
+        state = advance(state, 1, rng)
+        ckpt.save(step, state, {"chunk": step})
+    grown = _grown(state)
+    ckpt.save(3, grown, {"chunk": 3})  # a base of the grown ring; checkpoint 2 still reads 1-2
+    assert entry(tmp_path, 3)["kind"] == "base"
+    assert ckpt._rows.steps() == [1, 2, 3]
+    (tmp_path / "ckpt" / "replay" / "2.removed.tmp").mkdir()  # a removal a crash cut short
+    ckpt.save(4, grown, {"chunk": 4})  # kept: 3 and 4, whose chain starts at base 3
+    assert ckpt._rows.steps() == [3, 4]
+    assert not (tmp_path / "ckpt" / "replay" / "2.removed.tmp").exists()
+    for step in (3, 4):
+        got, host = ckpt.restore(jax.eval_shape(lambda: grown), step)
+        assert_same(got, grown)
+        assert host == {"chunk": step}
+    ckpt.close()
+
+
+def test_a_period_kept_checkpoint_keeps_its_chain_after_the_ring_wraps(tmp_path):
+    rng, state, saved = np.random.default_rng(8), fresh_state(), {}
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1, keep_period=4)
+    for step in range(1, 8):  # 2 segments a step: bases at steps 1, 4 and 7 (committed 2, 8, 14)
+        state = advance(state, 2, rng)
+        ckpt.save(step, state, {"chunk": step})
+        saved[step] = state
+    assert [entry(tmp_path, s)["kind"] for s in (4, 7)] == ["base", "base"]
+    assert ckpt.all_steps() == [4, 7] and ckpt._rows.steps() == [4, 7]
+    for step in (4, 7):
+        got, _ = ckpt.restore(jax.eval_shape(fresh_state), step)
+        assert_same(got, saved[step])
+    ckpt.close()
+
+
+def test_a_read_only_checkpointer_removes_nothing(tmp_path):
+    rng, state = np.random.default_rng(9), fresh_state()
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=5)
+    for step in (1, 2):
+        state = advance(state, 1, rng)
+        ckpt.save(step, state, {"chunk": step})
+    ckpt.close()
+    reader = Checkpointer(tmp_path / "ckpt", keep=1, read_only=True)
+    assert reader._rows.prune([2]) == [] and reader._rows.steps() == [1, 2]
+    reader.close()

@@ -200,6 +200,7 @@ class _RowsMark:
     slots: int  # S + 1 slots per lane
     pos: tuple[int, ...]  # per lane
     committed: tuple[int, ...]  # per lane
+    base_committed: int  # lane 0's `committed` at the chain's base
 
 
 class ReplayRows:
@@ -210,16 +211,20 @@ class ReplayRows:
       included (lanes step in lockstep, so one slot list serves every lane);
     - a *base*: every slot that is not all zeros (a fresh run's first base is empty), when no
       delta can be told: the first save of a process that did not restore an entry, after the
-      replay grew (a budget extended), or if lanes' positions differ.
+      replay grew (a budget extended), or if lanes' positions differ; and once the chain's
+      deltas have written as many slots as the ring holds (a ring that wrapped), so that a
+      chain never holds more than about two replays.
     Restoring step k applies the latest base at or before k and the deltas after it, checked to
     form a chain (each entry starts where the one before ended) that ends at k's `committed`.
     An entry is written as `<step>.tmp` and renamed; entries after the last one of this run's
-    timeline (a crash between an entry and its checkpoint) are removed by the next save."""
+    timeline (a crash between an entry and its checkpoint) are removed by the next save, and
+    `prune` removes the entries that no kept checkpoint's chain needs."""
 
     def __init__(self, directory: pathlib.Path, read_only: bool):
         self.directory = pathlib.Path(directory)
         self._read_only = read_only
         self._mark: _RowsMark | None = None
+        self._metas: dict[int, dict] = {}  # entries are never changed once renamed into place
 
     def steps(self) -> list[int]:
         if not self.directory.is_dir():
@@ -236,7 +241,7 @@ class ReplayRows:
             shutil.rmtree(stale)
         for old in self.steps():
             if old > floor:
-                shutil.rmtree(self.directory / str(old))
+                self._remove(old)
         index, kind = self._delta_slots(slots, pos, committed), "delta"
         if index is None:
             index, kind = _nonzero_slots(data), "base"
@@ -256,10 +261,13 @@ class ReplayRows:
             np.save(tmp / f"{key}.npy", _slot_rows(x, index, gather_on_device=kind == "delta"))
         (tmp / "meta.json").write_text(json.dumps(meta))
         os.replace(tmp, self.directory / str(step))
-        self._mark = _RowsMark(step, slots, pos, committed)
+        self._metas[step] = meta
+        base_committed = committed[0] if kind == "base" else self._mark.base_committed
+        self._mark = _RowsMark(step, slots, pos, committed, base_committed)
 
     def _delta_slots(self, slots: int, pos: tuple, committed: tuple) -> np.ndarray | None:
-        """Slot indices written since the mark, or None if they cannot be told."""
+        """Slot indices written since the mark, or None if they cannot be told or the chain
+        would hold more slots than the ring (then a base is smaller than the deltas)."""
         mark = self._mark
         if mark is None or mark.slots != slots or len(set(pos)) != 1 or len(set(mark.pos)) != 1:
             return None
@@ -268,9 +276,42 @@ class ReplayRows:
             len(new) != 1
             or not 0 <= (n := new.pop()) < slots
             or (mark.pos[0] + n) % slots != pos[0]
+            or committed[0] - mark.base_committed >= slots
         ):
             return None
         return ((mark.pos[0] + np.arange(n + 1)) % slots).astype(np.int64)
+
+    def prune(self, kept: list[int]) -> list[int]:
+        """Remove the entries that no chain of the checkpoints `kept` reads (those orbax
+        deleted, and the chains before a base that every kept step is past); returns them.
+        A kept step whose chain cannot be formed keeps every entry at or before it."""
+        if self._read_only:
+            return []
+        needed, entries = set(), self.steps()
+        for step in kept:
+            if step not in entries:
+                continue  # its replay is inside orbax (written before session 24)
+            try:
+                needed |= {s for s, _ in self._chain(step)}
+            except ValueError:
+                needed |= {s for s in entries if s <= step}
+        newest = max(kept, default=0)
+        gone = [s for s in entries if s not in needed and s < newest]
+        for s in gone:
+            self._remove(s)
+        return gone
+
+    def _remove(self, step: int) -> None:
+        """Delete entry `step`; renamed first, so a crash never leaves half an entry."""
+        doomed = self.directory / f"{step}.removed.tmp"
+        os.replace(self.directory / str(step), doomed)
+        self._metas.pop(step, None)
+        shutil.rmtree(doomed)
+
+    def _meta(self, step: int) -> dict:
+        if step not in self._metas:
+            self._metas[step] = json.loads((self.directory / str(step) / "meta.json").read_text())
+        return self._metas[step]
 
     def read(self, step: int, targets: dict, committed: np.ndarray) -> dict:
         """{key: host array} of the replay slots at checkpoint `step`, in `targets`' shapes."""
@@ -301,9 +342,9 @@ class ReplayRows:
                     )
                 x[:, index] = rows
         if not self._read_only:
-            meta = chain[-1][1]
-            mark = _RowsMark(step, meta["slots"], tuple(meta["pos"]), tuple(meta["committed"]))
-            self._mark = mark
+            meta, base = chain[-1][1], chain[0][1]
+            pos, committed = tuple(meta["pos"]), tuple(meta["committed"])
+            self._mark = _RowsMark(step, meta["slots"], pos, committed, base["committed"][0])
         return out
 
     def _chain(self, step: int) -> list[tuple[int, dict]]:
@@ -314,9 +355,7 @@ class ReplayRows:
                 f"checkpoint {step} keeps its replay in {self.directory}, which has no entry "
                 f"{step} (entries: {self.steps()[-8:]})"
             )
-        metas = {
-            s: json.loads((self.directory / str(s) / "meta.json").read_text()) for s in entries
-        }
+        metas = {s: self._meta(s) for s in entries}
         bases = [s for s in entries if metas[s]["kind"] == "base"]
         if not bases:
             raise ValueError(f"replay entries in {self.directory}: no base at or before {step}")
@@ -449,6 +488,8 @@ class Checkpointer:
         args = ocp.args.Composite(state=ocp.args.PyTreeSave(items), host=ocp.args.JsonSave(host))
         saved = self._manager.save(step, args=args)
         self._manager.wait_until_finished()
+        if self._rows is not None:
+            self._rows.prune(self._manager.all_steps())
         return saved
 
     def saved_items(self, step: int) -> set[str]:
