@@ -49,7 +49,7 @@ def test_restore_gives_the_trained_latest_checkpoint(restored):
 def test_rollout_is_deterministic_mean_policy_of_the_lane(restored):
     exp, state, _ = restored
     fn = render.rollout_fn(exp, TASK, STEPS)
-    p0, p1 = render.lane_policy(state, 0), render.lane_policy(state, 1)
+    p0, p1 = render.lane_policy(state.policy, 0), render.lane_policy(state.policy, 1)
     q0, r0, geom_pos, _ = map(np.asarray, fn(p0, jax.random.key(0)))
     q0_other_key, _, _, _ = map(np.asarray, fn(p0, jax.random.key(1)))
     q1, _, _, _ = map(np.asarray, fn(p1, jax.random.key(0)))
@@ -82,7 +82,7 @@ def test_cli_writes_one_frame_per_control_step(tiny_run, tmp_path, capsys):
 
 def test_sampled_rollout_is_seeded_and_differs_from_the_mean(restored):
     exp, state, _ = restored
-    policy = render.lane_policy(state, 0)
+    policy = render.lane_policy(state.policy, 0)
     mean = render.rollout(exp, policy, TASK, STEPS)
     sampled = render.rollout_fn(exp, TASK, STEPS, sample=True)  # traced once for a, b and c
     a, b, c = (render.run_rollout(sampled, policy, seed) for seed in (3, 3, 4))
@@ -260,10 +260,27 @@ def test_restore_lane_is_that_lane_of_the_restored_state(tiny_run):
     _, state, host_all = render.restore_run(tiny_run)
     assert lane == 1 and host == host_all
     for got, want in zip(
-        jax.tree.leaves(policy), jax.tree.leaves(render.lane_policy(state, 1)), strict=True
+        jax.tree.leaves(policy), jax.tree.leaves(render.lane_policy(state.policy, 1)), strict=True
     ):
         np.testing.assert_array_equal(got, want)
     assert exp.lane_tasks(lane) == (TASK,)
+
+
+def test_restore_policies_is_the_restored_state_s_policies_without_its_replay(
+    tiny_run, monkeypatch
+):
+    from hebijax.checkpoint import ReplayRows
+
+    _, state, host = render.restore_run(tiny_run)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the replay entries were read")
+
+    monkeypatch.setattr(ReplayRows, "read", refuse)
+    _, policies, host_policies = render.restore_policies(tiny_run)
+    assert host_policies == host
+    for got, want in zip(jax.tree.leaves(policies), jax.tree.leaves(state.policy), strict=True):
+        np.testing.assert_array_equal(got, want)
 
 
 def test_cli_chunk_renders_a_kept_past_checkpoint(tiny_run, tmp_path, capsys):

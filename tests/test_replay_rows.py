@@ -239,3 +239,29 @@ def test_a_read_only_checkpointer_removes_nothing(tmp_path):
     reader = Checkpointer(tmp_path / "ckpt", keep=1, read_only=True)
     assert reader._rows.prune([2]) == [] and reader._rows.steps() == [1, 2]
     reader.close()
+
+
+def test_one_field_restores_without_reading_the_replay(tmp_path, monkeypatch):
+    state = advance(fresh_state(), 2, np.random.default_rng(10))
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
+    ckpt.save(1, state, {"chunk": 1})
+    abstract = jax.eval_shape(fresh_state)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the replay entries were read")
+
+    monkeypatch.setattr(type(ckpt._rows), "read", refuse)
+    policy, host = ckpt.restore_field(abstract, "policy")
+    np.testing.assert_array_equal(policy["w"], state["policy"]["w"])
+    assert host == {"chunk": 1}
+    with pytest.raises(ValueError, match="the state has no field 'critic'"):
+        ckpt.restore_field(abstract, "critic")
+    grown = jax.eval_shape(
+        lambda: {
+            **fresh_state(),
+            "policy": {"w": np.zeros(3, np.float32), "b": np.zeros(1, np.float32)},
+        }
+    )
+    with pytest.raises(ValueError, match=re.escape("lacks leaves ['policy.b'] of 'policy'")):
+        ckpt.restore_field(grown, "policy")
+    ckpt.close()

@@ -438,6 +438,16 @@ def test_a_checkpoint_of_flat_index_items_still_restores(tmp_path):
     ckpt.close()
 
 
+def test_one_field_of_a_flat_index_checkpoint_restores_alone(tmp_path):
+    old = {"a": np.arange(3, dtype=np.float32), "c": {"d": np.int32(7), "e": np.ones(2, bool)}}
+    legacy = {f"{i:05d}": leaf for i, leaf in enumerate(jax.tree.leaves(old))}
+    _save_as_before_session24(tmp_path / "ckpt", 1, legacy)
+    ckpt = Checkpointer(tmp_path / "ckpt", keep=1)
+    part, host = ckpt.restore_field(jax.eval_shape(lambda: old), "c")
+    assert int(part["d"]) == 7 and part["e"].tolist() == [True, True] and host == {"chunk": 1}
+    ckpt.close()
+
+
 def test_keep_period_keeps_past_checkpoints_beside_the_latest(tmp_path):
     # keep 2 latest, and every multiple of 3: after saving steps 1..7 -> 3, 6 and 6, 7
     ckpt = Checkpointer(tmp_path, keep=2, keep_period=3)

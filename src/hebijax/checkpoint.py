@@ -555,6 +555,45 @@ class Checkpointer:
             items |= {k: fresh[k] for k in missing}
         return _from_items(items, abstract_state, keys), restored.host
 
+    def restore_field(self, abstract_state, field: str, step: int | None = None):
+        """(state.<field>, host) of `step` (default: latest), reading only that field's items:
+        a video's or a probe's policies without the replay (most of the checkpoint's bytes).
+        One process; the field's leaves come back as device arrays of its abstract shapes."""
+        step = self.latest_step() if step is None else step
+        saved = self.saved_items(step)
+        paths = leaf_keys(abstract_state)
+        names = _legacy_keys(abstract_state) if _is_legacy(saved) else paths
+        leaves = jax.tree.leaves(abstract_state)
+        picked = [
+            (n, leaf)
+            for p, n, leaf in zip(paths, names, leaves, strict=True)
+            if p.split(".")[0] == field
+        ]
+        if not picked:
+            raise ValueError(f"the state has no field {field!r}")
+        targets = {n: np.empty(leaf.shape, leaf.dtype) for n, leaf in picked if leaf.size > 0}
+        if lacking := sorted(set(targets) - saved):
+            raise ValueError(
+                f"checkpoint {step} lacks leaves {lacking[:8]} of {field!r}: it was written "
+                "by another version of hebijax"
+            )
+        args = ocp.args.Composite(
+            state=ocp.args.PyTreeRestore(
+                targets,
+                restore_args=ocp.checkpoint_utils.construct_restore_args(targets),
+                partial_restore=True,
+            ),
+            host=ocp.args.JsonRestore(),
+        )
+        restored = self._manager.restore(step, args=args)
+        _check_restored(restored.state, targets)
+        part = [
+            jnp.asarray(restored.state[n]) if n in targets else jnp.zeros(leaf.shape, leaf.dtype)
+            for n, leaf in picked
+        ]
+        structure = jax.tree.structure(_field(abstract_state, field))
+        return jax.tree.unflatten(structure, part), restored.host
+
     def restore_host(self, step: int | None = None) -> dict:
         """The host counters of `step` (default: latest) alone, without the state."""
         step = self.latest_step() if step is None else step
@@ -563,6 +602,10 @@ class Checkpointer:
 
     def close(self) -> None:
         self._manager.close()
+
+
+def _field(state, field: str):
+    return state[field] if isinstance(state, dict) else getattr(state, field)
 
 
 def kept_steps(directory: pathlib.Path) -> list[int]:

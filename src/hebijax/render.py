@@ -187,8 +187,8 @@ def restore_lane(
     built. `what_if` as in `restore_run`."""
     workdir = pathlib.Path(workdir)
     lane = _check_lane(workdir, _read_config(workdir), task, lane)
-    exp, state, host = restore_run(workdir, chunk, what_if)
-    return exp, lane_policy(state, lane), host, lane
+    exp, policies, host = restore_policies(workdir, chunk, what_if)
+    return exp, lane_policy(policies, lane), host, lane
 
 
 def _add_chunk_argument(parser, prefix: str = "") -> None:
@@ -273,6 +273,30 @@ def restore_run(
     with the (field, value) pairs of `what_if` set on that config first (`config.apply_overrides`:
     a probe of the trained policy under another env option or action range). RenderError listing
     the kept chunks if `chunk` was not kept; ConfigError for a bad what-if."""
+    return _restore(
+        workdir,
+        chunk,
+        what_if,
+        lambda ckpt, exp, abstract: ckpt.restore(abstract, chunk, fill=exp.init_state),
+    )
+
+
+def restore_policies(
+    workdir: pathlib.Path, chunk: int | None = None, what_if: Sequence[tuple[str, str]] = ()
+):
+    """(Experiment, every lane's policy parameters [E, ...], host counters): `restore_run`
+    reading only the policies (not the replay, most of a checkpoint's bytes)."""
+    return _restore(
+        workdir,
+        chunk,
+        what_if,
+        lambda ckpt, _, abstract: ckpt.restore_field(abstract, "policy", chunk),
+    )
+
+
+def _restore(workdir: pathlib.Path, chunk, what_if, read):
+    """(exp, read(checkpointer, exp, abstract state)...) for `restore_run` and
+    `restore_policies`, with their checks and errors."""
     import jax
 
     from hebijax import configs
@@ -291,7 +315,7 @@ def restore_run(
     # read-only: a probe of a live run must not clean up the save the run has in flight
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints, read_only=True)
     try:
-        state, host = ckpt.restore(jax.eval_shape(exp.init_state), chunk, fill=exp.init_state)
+        restored, host = read(ckpt, exp, jax.eval_shape(exp.init_state))
     except ValueError as err:  # e.g. a creature model or config of another hebijax version
         cause = (
             f"does --what-if {', '.join(f'{k}={v}' for k, v in what_if)} change its sizes?"
@@ -304,14 +328,15 @@ def restore_run(
         ) from None
     finally:
         ckpt.close()
-    return exp, state, host
+    return exp, restored, host
 
 
-def lane_policy(state, lane: int):
-    """Lane `lane`'s policy parameters (the leading E axis indexed away)."""
+def lane_policy(policies, lane: int):
+    """Lane `lane`'s policy parameters: `policies` [E, ...] (a state's `policy`, or
+    `restore_policies`') with the leading E axis indexed away."""
     import jax
 
-    return jax.tree.map(lambda x: x[lane], state.policy)
+    return jax.tree.map(lambda x: x[lane], policies)
 
 
 def lane_action(nets, params, obs, k: int, step_key, sample: bool):
@@ -547,7 +572,7 @@ def render_policy(
     cfg = _read_config(workdir)
     first = _check_request(workdir, cfg, task, None if every else lane, steps, (width, height))
     lanes = lanes_of_task(cfg, task) if every else [first]
-    exp, state, host = restore_run(workdir, chunk)
+    exp, policies, host = restore_policies(workdir, chunk)
     n = exp.env_config.episode_steps if steps is None else steps
     drawn = sheet_indices(n, num_frames) if sheet else None  # None: every frame (a video)
     fns = {}  # one compiled rollout per intention index, shared by the lanes that have it
@@ -556,7 +581,7 @@ def render_policy(
         k = exp.lane_tasks(e).index(task)
         if k not in fns:
             fns[k] = rollout_fn(exp, task, n, e, sample)
-        traj = run_rollout(fns[k], lane_policy(state, e), seed)
+        traj = run_rollout(fns[k], lane_policy(policies, e), seed)
         arm = f" ({exp.lane_arm(e)})" if exp.lane_arm(e) else ""
         rows.append((render_rollout(exp, traj, width, height, drawn), traj, f"lane {e}{arm}"))
     if not sheet:
