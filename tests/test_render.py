@@ -277,7 +277,7 @@ def test_restore_policies_is_the_restored_state_s_policies_without_its_replay(
         raise AssertionError("the replay entries were read")
 
     monkeypatch.setattr(ReplayRows, "read", refuse)
-    _, policies, host_policies = render.restore_policies(tiny_run)
+    _, policies, host_policies = render.restore_policies(str(tiny_run))  # a str path too
     assert host_policies == host
     for got, want in zip(jax.tree.leaves(policies), jax.tree.leaves(state.policy), strict=True):
         np.testing.assert_array_equal(got, want)

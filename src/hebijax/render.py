@@ -303,6 +303,7 @@ def _restore(workdir: pathlib.Path, chunk, what_if, read):
     from hebijax.checkpoint import Checkpointer
     from hebijax.experiment import build
 
+    workdir = pathlib.Path(workdir)
     cfg = configs.saved_config(_read_config(workdir))
     apply_overrides(cfg, what_if)
     kept = _kept_chunks(workdir)
