@@ -92,14 +92,14 @@ def _host_restore_items(abstract_state, keys: list[str]) -> dict:
     ShapeDtypeStruct takes the saved sharding, which orbax refuses when the devices differ, e.g.
     a run of 4 devices read on 1). `np.empty` only reserves pages; orbax allocates the result.
     Typed keys (tiny) go to this process's first device."""
-    device = jax.sharding.SingleDeviceSharding(jax.local_devices()[0])
+    return {k: _host_target(v) for k, v in _to_items(abstract_state, keys).items()}
 
-    def target(leaf):
-        if jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key):
-            return jax.ShapeDtypeStruct(leaf.shape, leaf.dtype, sharding=device)
-        return np.empty(leaf.shape, leaf.dtype)
 
-    return {k: target(v) for k, v in _to_items(abstract_state, keys).items()}
+def _host_target(leaf):
+    if jnp.issubdtype(leaf.dtype, jax.dtypes.prng_key):
+        device = jax.sharding.SingleDeviceSharding(jax.local_devices()[0])
+        return jax.ShapeDtypeStruct(leaf.shape, leaf.dtype, sharding=device)
+    return np.empty(leaf.shape, leaf.dtype)
 
 
 def _check_restored(items: dict, targets: dict) -> None:
@@ -571,7 +571,7 @@ class Checkpointer:
         ]
         if not picked:
             raise ValueError(f"the state has no field {field!r}")
-        targets = {n: np.empty(leaf.shape, leaf.dtype) for n, leaf in picked if leaf.size > 0}
+        targets = {n: _host_target(leaf) for n, leaf in picked if leaf.size > 0}
         if lacking := sorted(set(targets) - saved):
             raise ValueError(
                 f"checkpoint {step} lacks leaves {lacking[:8]} of {field!r}: it was written "
