@@ -43,6 +43,14 @@ def advance(state, segments: int, rng):
     return {"policy": policy, "replay": r}
 
 
+def save_chunks(ckpt, state, steps, rng, segments: int = 1):
+    """Save `state` advanced by `segments` per step at each of `steps`; the last state."""
+    for step in steps:
+        state = advance(state, segments, rng)
+        ckpt.save(step, state, {"chunk": step})
+    return state
+
+
 def assert_same(a, b):
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
@@ -80,9 +88,7 @@ def test_every_kept_step_restores_exactly_through_a_wrapped_ring(tmp_path):
 def test_the_replay_leaves_the_orbax_item_and_a_delta_holds_only_new_slots(tmp_path):
     rng, state = np.random.default_rng(1), fresh_state()
     ckpt = Checkpointer(tmp_path / "ckpt", keep=3)
-    for step in (1, 2):
-        state = advance(state, 1, rng)
-        ckpt.save(step, state, {"chunk": step})
+    state = save_chunks(ckpt, state, (1, 2), rng)
     assert not any(k.startswith("replay.data.") for k in ckpt.saved_items(2))
     assert {"replay.pos", "replay.committed", "replay.t", "policy.w"} <= ckpt.saved_items(2)
     obs = np.load(tmp_path / "ckpt" / "replay" / "2" / "replay.data.obs.npy")
@@ -95,9 +101,7 @@ def test_resume_after_a_crash_between_an_entry_and_its_checkpoint(tmp_path):
     are not read, and the resumed run's next save replaces them."""
     rng, state = np.random.default_rng(2), fresh_state()
     ckpt = Checkpointer(tmp_path / "ckpt", keep=3)
-    for step in (1, 2):
-        state = advance(state, 2, rng)
-        ckpt.save(step, state, {"chunk": step})
+    state = save_chunks(ckpt, state, (1, 2), rng, segments=2)
     at_2 = state
     lost = advance(state, 1, rng)  # chunk 3's entry is written, its checkpoint is not
     ckpt._rows.write(3, _replay_items(lost), *_positions(lost), 2)
@@ -146,9 +150,7 @@ def test_a_grown_replay_and_unequal_lanes_write_a_base(tmp_path):
 def test_a_missing_or_unjoined_entry_is_refused_by_name(tmp_path):
     rng, state = np.random.default_rng(4), fresh_state()
     ckpt = Checkpointer(tmp_path / "ckpt", keep=5)
-    for step in (1, 2, 3):
-        state = advance(state, 1, rng)
-        ckpt.save(step, state, {"chunk": step})
+    state = save_chunks(ckpt, state, (1, 2, 3), rng)
     abstract = jax.eval_shape(fresh_state)
     shutil.rmtree(tmp_path / "ckpt" / "replay" / "2")
     with pytest.raises(ValueError, match="replay entries 1 and 3 .* do not join"):
@@ -196,9 +198,7 @@ def test_entries_that_no_kept_checkpoint_reads_are_removed(tmp_path):
     """After a budget extension the old chain goes once orbax has deleted its checkpoints."""
     rng, state = np.random.default_rng(7), fresh_state()
     ckpt = Checkpointer(tmp_path / "ckpt", keep=2)
-    for step in (1, 2):
-        state = advance(state, 1, rng)
-        ckpt.save(step, state, {"chunk": step})
+    state = save_chunks(ckpt, state, (1, 2), rng)
     grown = _grown(state)
     ckpt.save(3, grown, {"chunk": 3})  # a base of the grown ring; checkpoint 2 still reads 1-2
     assert entry(tmp_path, 3)["kind"] == "base"
@@ -232,9 +232,7 @@ def test_a_period_kept_checkpoint_keeps_its_chain_after_the_ring_wraps(tmp_path)
 def test_a_read_only_checkpointer_removes_nothing(tmp_path):
     rng, state = np.random.default_rng(9), fresh_state()
     ckpt = Checkpointer(tmp_path / "ckpt", keep=5)
-    for step in (1, 2):
-        state = advance(state, 1, rng)
-        ckpt.save(step, state, {"chunk": step})
+    state = save_chunks(ckpt, state, (1, 2), rng)
     ckpt.close()
     reader = Checkpointer(tmp_path / "ckpt", keep=1, read_only=True)
     assert reader._rows.prune([2]) == [] and reader._rows.steps() == [1, 2]
