@@ -84,7 +84,8 @@ def base_config() -> ml_collections.ConfigDict:
             "checkpoint_every_chunks": 1,
             "keep_checkpoints": 3,
             # > 0: also keep every checkpoint whose chunk is a multiple of this (past policies
-            # for benchmarks/policy_probe.py --chunk; ~80 MB each for one Daisy4 lane)
+            # for benchmarks/policy_probe.py --chunk; on one process each adds its orbax items,
+            # its replay entries being those of the latest checkpoint's chain until a new base)
             "keep_period_chunks": 0,
             # how the orbax items' arrays are written: "zstd" (orbax's default) or "none"
             # (faster saves where the replay is an orbax item, i.e. several processes;
