@@ -514,11 +514,12 @@ def end_episode(parts: Parts, st: TrainState) -> TrainState:
     )
 
 
-def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, jax.Array]]:
-    """One SAC-X learner step for one lane (SACX.md 7.1): Retrace critic + SVG(0) policy."""
-    c, nets, opt = parts.config, parts.nets, parts.optimizer
-    key, k_sample, k_v, k_pi = jax.random.split(_key(st.key), 4)
-    seg = rb.sample(st.replay, k_sample, c.batch_size)  # [B, ...]
+def update_gradients(parts: Parts, st: TrainState, seg: rb.Segment, k_v, k_pi):
+    """One lane's critic and policy gradients on the batch `seg` [B, ...] (the learner step's
+    first half): Retrace targets from the target nets with value-sample key `k_v`, then the
+    critic loss and the policy loss (its action samples from `k_pi`).
+    Returns ((grad_q, grad_pi), (loss_q, loss_pi), (aux of the targets, critic, policy))."""
+    c, nets = parts.config, parts.nets
     g, aux_g = losses.critic_targets(
         nets,
         st.target_policy,
@@ -545,6 +546,17 @@ def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, 
         kl_std_weight=st.kl_weight[1],
         preact_weight=st.preact_weight,
         preact_limit=st.preact_limit,
+    )
+    return (grad_q, grad_pi), (loss_q, loss_pi), (aux_g, aux_q, aux_pi)
+
+
+def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, jax.Array]]:
+    """One SAC-X learner step for one lane (SACX.md 7.1): Retrace critic + SVG(0) policy."""
+    c, opt = parts.config, parts.optimizer
+    key, k_sample, k_v, k_pi = jax.random.split(_key(st.key), 4)
+    seg = rb.sample(st.replay, k_sample, c.batch_size)  # [B, ...]
+    (grad_q, grad_pi), (loss_q, loss_pi), (aux_g, aux_q, aux_pi) = update_gradients(
+        parts, st, seg, k_v, k_pi
     )
     used_kl_weight = st.kl_weight
     kl_weight = jnp.stack(
