@@ -215,6 +215,7 @@ def main(argv=None) -> None:
             f"about {1 / np.sqrt(args.batches):.2f})",
             f"- one lane's replay at this budget: {stored / 2**20:.1f} MiB as float32 "
             f"observations, {half / 2**20:.1f} MiB with float16 ({half / stored:.2f}x)",
+            "",
         ]
     )
     title = "float16 replay observations: rounding vs the learner's sampling noise"
