@@ -19,7 +19,7 @@ below both is evidence, not proof, that learning is unchanged; only a learning A
 (the GPU queue's). It also prints what float16 saves: the replay's bytes per lane.
 
 Usage:
-    python benchmarks/obs16_probe.py /tmp/runs/cpu_dog_stand_s101 --batches 8 [--lane 0]
+    python benchmarks/obs16_probe.py /tmp/runs/cpu_dog_stand_s101 [--batches 64] [--lane 0]
 """
 
 from __future__ import annotations
@@ -59,13 +59,17 @@ def dimension_name(layout: dict[str, slice], dim: int) -> str:
 
 def relative_difference(a, b) -> float:
     """||a - b|| / ||b|| over every leaf of two same-structured trees (0 when both are 0)."""
-    import jax
+    import optax
 
-    la = [np.asarray(x, np.float64).ravel() for x in jax.tree.leaves(a)]
-    lb = [np.asarray(x, np.float64).ravel() for x in jax.tree.leaves(b)]
-    diff = np.sqrt(sum(float(np.sum((x - y) ** 2)) for x, y in zip(la, lb, strict=True)))
-    norm = np.sqrt(sum(float(np.sum(y**2)) for y in lb))
+    diff, norm = tree_norm(optax.tree.sub(a, b)), tree_norm(b)
     return diff / norm if norm > 0 else float(diff > 0)
+
+
+def tree_norm(tree) -> float:
+    """The L2 norm over every leaf of a tree."""
+    import optax
+
+    return float(optax.tree.norm(tree))
 
 
 def round_obs(seg):
@@ -93,11 +97,10 @@ def gradients_fn(parts):
 
 def replay_bytes(replay) -> tuple[int, int]:
     """(bytes of one lane's replay as stored, of the same replay with float16 observations)."""
-    import jax
+    import common
 
-    total = sum(np.asarray(x).nbytes for x in jax.tree.leaves(replay))
-    obs = np.asarray(replay.data.obs)
-    return total, total - obs.nbytes + obs.size * 2
+    total, obs = common.tree_bytes(replay), replay.data.obs
+    return total, total - obs.size * obs.dtype.itemsize + obs.size * 2
 
 
 TABLE_ROWS = 8  # batches shown one per row; the medians and means are over all of them
@@ -119,15 +122,6 @@ def batch_row(i: int, g32, g16, g_other, l32, l16) -> tuple[str, tuple[float, fl
         f"| {dl[1]:.2e} |"
     )
     return row, (q16 / max(q_noise, 1e-30), p16 / max(p_noise, 1e-30))
-
-
-def tree_norm(tree) -> float:
-    """The L2 norm over every leaf of a tree."""
-    import jax
-
-    return float(
-        np.sqrt(sum(np.sum(np.asarray(x, np.float64) ** 2) for x in jax.tree.leaves(tree)))
-    )
 
 
 def compare(parts, st, batches: int):
