@@ -9,21 +9,27 @@ is a synthetic `EnvFns` with the seed's sizes (no MJX), so only the learner is t
 Usage:
     python benchmarks/learner.py --lanes 1,8,32,128            # seed-size networks
     python benchmarks/learner.py --lanes 1,8 --tiny --no-write # quick smoke run
-    python benchmarks/learner.py --lanes 1,128 --cost-only     # XLA FLOP and byte counts only
+    python benchmarks/learner.py --lanes 1,128 --cost-only     # FLOP and byte counts only
 Prints a table and (unless --no-write) appends a dated section to benchmarks/RESULTS.md with the
 device kind, the jax/flax/optax versions and the exact command.
 
-FLOP/s: XLA's own count of one update (`cost_analysis()["flops"]` of the compiled, un-looped
-vmapped update) divided by the measured time per update, against the card's matmul rate measured
-in the same run (a chain of square float32 matmuls, n = --matmul-n, at the default precision
-that the learner uses, and at "highest"). On GPUs the default float32 precision may use TF32.
+FLOP/s: the matmul FLOPs of one update counted from its jaxpr (`matmul_flops`: 2 x M x N x K
+for every dot_general, a scan's body times its length), divided by the measured time per
+update, against the card's matmul rate measured in the same run (a chain of square float32
+matmuls, n = --matmul-n, at the default precision that the learner uses, and at "highest"). On
+GPUs the default float32 precision may use TF32. The jaxpr count depends only on the sizes, so
+it is the same on every card and exactly linear in E. XLA's own count (`cost_analysis()
+["flops"]`) is printed beside it, but it is not a measure of the work: for the same program it
+varies with the backend and its kernel choices (the GPU's was half the CPU's at E = 1, and 1170
+or 1750 GFLOP at E = 128 on two compiles of jax 0.11.2).
 
 What bounds it: XLA's count of the bytes one update moves (`cost_analysis()["bytes accessed"]`,
-every fused kernel's operands and outputs) gives its arithmetic intensity (FLOP per byte). With
+every fused kernel's operands and outputs) gives its arithmetic intensity (jaxpr matmul FLOPs
+per XLA byte). With
 the card's memory rate measured in the same run (a streaming elementwise kernel over
 --stream-mb MiB), the roofline bound is min(matmul rate, intensity x memory rate): an update far
 under its roofline is bound by launches and latency, one near it by that resource.
-`--cost-only` prints XLA's counts per lane count without timing anything (cheap on a CPU).
+`--cost-only` prints the counts per lane count without timing anything (cheap on a CPU).
 """
 
 import argparse
@@ -92,14 +98,54 @@ def make_updates(config: agent.AgentConfig, env: EnvFns, num_updates: int):
 
 
 def update_cost(config: agent.AgentConfig, env: EnvFns, state: agent.TrainState) -> dict:
-    """XLA's counts for ONE vmapped update of all lanes (no loop: nothing under-counted):
-    {"flops", "bytes"} (nan where the backend does not report one)."""
+    """Counts for ONE vmapped update of all lanes (no loop: nothing under-counted): the jaxpr's
+    matmul FLOPs ("matmul_flops") and XLA's {"flops", "bytes"} (nan where the backend does not
+    report one)."""
     parts = agent.build(config, env)
-    one = jax.jit(jax.vmap(lambda x: agent.learner_update(parts, x)[0]))
-    cost = one.lower(state).compile().cost_analysis()
+    update = jax.vmap(lambda x: agent.learner_update(parts, x)[0])
+    cost = jax.jit(update).lower(state).compile().cost_analysis()
     cost = (cost[0] if isinstance(cost, list | tuple) else cost) or {}
     nan = float("nan")
-    return {"flops": float(cost.get("flops", nan)), "bytes": float(cost.get("bytes accessed", nan))}
+    return {
+        "matmul_flops": matmul_flops(update, state),
+        "flops": float(cost.get("flops", nan)),
+        "bytes": float(cost.get("bytes accessed", nan)),
+    }
+
+
+def _dot_flops(eqn) -> float:
+    """2 x (batch) x (lhs free) x (rhs free) x (contracted) of one dot_general equation."""
+    lhs, rhs = (v.aval for v in eqn.invars)
+    (lhs_contract, _), (lhs_batch, _) = eqn.params["dimension_numbers"]
+    shared = np.prod([lhs.shape[i] for i in (*lhs_contract, *lhs_batch)])
+    return 2.0 * float(np.prod(lhs.shape)) * float(np.prod(rhs.shape)) / float(shared)
+
+
+def _jaxpr_matmul_flops(jaxpr) -> float:
+    total = 0.0
+    for eqn in jaxpr.eqns:
+        name = eqn.primitive.name
+        if name == "dot_general":
+            total += _dot_flops(eqn)
+        elif name == "scan":
+            total += eqn.params["length"] * _jaxpr_matmul_flops(eqn.params["jaxpr"].jaxpr)
+        elif name == "cond":  # the dearest branch: an upper bound for one call
+            total += max(_jaxpr_matmul_flops(b.jaxpr) for b in eqn.params["branches"])
+        elif name == "while":
+            parts = (eqn.params[k].jaxpr for k in ("cond_jaxpr", "body_jaxpr"))
+            if sum(map(_jaxpr_matmul_flops, parts)):
+                raise ValueError("matmul_flops: a while loop holds matmuls, trip count unknown")
+        else:  # jit, custom_jvp/vjp, remat, ...: the sub-jaxprs run once
+            for value in eqn.params.values():
+                sub = getattr(value, "jaxpr", value)
+                if hasattr(sub, "eqns"):
+                    total += _jaxpr_matmul_flops(sub)
+    return total
+
+
+def matmul_flops(fn, *args) -> float:
+    """Matmul FLOPs of one call of fn(*args), counted from its jaxpr (card-independent)."""
+    return _jaxpr_matmul_flops(jax.make_jaxpr(fn)(*args).jaxpr)
 
 
 def matmul_rate(n: int, precision: str, chain: int = 8, reps: int = 3) -> float:
@@ -145,7 +191,7 @@ def roofline(row: dict, matmul: float, memory: float) -> float:
 def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str, float]:
     state = filled_state(config, env, lanes)
     counts = cost_fields(update_cost(config, env, state))
-    flops = counts["gflop_per_update"] * 1e9
+    flops = counts["matmul_gflop_per_update"] * 1e9
     run = make_updates(config, env, num_updates)
     t0 = time.perf_counter()
     state = jax.block_until_ready(run(state))
@@ -168,16 +214,17 @@ def time_lanes(config, env, lanes: int, num_updates: int, reps: int) -> dict[str
 
 
 def cost_fields(cost: dict) -> dict[str, float]:
-    """A row's XLA columns from `update_cost` output."""
+    """A row's count columns from `update_cost` output."""
     return {
+        "matmul_gflop_per_update": cost["matmul_flops"] / 1e9,
         "gflop_per_update": cost["flops"] / 1e9,
         "gb_per_update": cost["bytes"] / 1e9,
-        "flop_per_byte": cost["flops"] / cost["bytes"],
+        "flop_per_byte": cost["matmul_flops"] / cost["bytes"],
     }
 
 
 def cost_lanes(config, env, lanes: int) -> dict[str, float]:
-    """XLA's counts for one update of `lanes` lanes, nothing timed."""
+    """The counts for one update of `lanes` lanes, nothing timed."""
     return {
         "lanes": lanes,
         **cost_fields(update_cost(config, env, filled_state(config, env, lanes))),
@@ -185,12 +232,15 @@ def cost_lanes(config, env, lanes: int) -> dict[str, float]:
 
 
 def cost_table(rows: list[dict[str, float]]) -> str:
-    lines = ["| E lanes | GFLOP / update (XLA) | GB / update (XLA) | FLOP / byte |"]
-    lines.append("|---:|---:|---:|---:|")
+    lines = [
+        "| E lanes | matmul GFLOP / update (jaxpr) | GFLOP / update (XLA) | GB / update (XLA) "
+        "| FLOP / byte |"
+    ]
+    lines.append("|---:|---:|---:|---:|---:|")
     for r in rows:
         lines.append(
-            f"| {r['lanes']} | {r['gflop_per_update']:.3g} | {r['gb_per_update']:.3g} | "
-            f"{r['flop_per_byte']:.3g} |"
+            f"| {r['lanes']} | {r['matmul_gflop_per_update']:.4g} | {r['gflop_per_update']:.3g} | "
+            f"{r['gb_per_update']:.3g} | {r['flop_per_byte']:.3g} |"
         )
     return "\n".join(lines)
 
@@ -199,10 +249,11 @@ def table(rows: list[dict[str, float]], peak: dict[str, float] | None = None) ->
     """`peak`: {"default", "highest"} matmul FLOP/s and "memory" bytes/s, measured this run."""
     head = (
         "| E lanes | ms / update (all lanes) | ms / lane-update | lane-updates / s | compile s "
-        "| GFLOP / update (XLA) | GB / update (XLA) | FLOP / byte | achieved TFLOP/s "
-        "| % of matmul rate (default / highest) | % of roofline (default) |"
+        "| matmul GFLOP / update (jaxpr) | GFLOP / update (XLA) | GB / update (XLA) "
+        "| FLOP / byte | achieved matmul TFLOP/s | % of matmul rate (default / highest) "
+        "| % of roofline (default) |"
     )
-    lines = [head, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         pct = roof = "n/a"
         if peak:
@@ -212,7 +263,8 @@ def table(rows: list[dict[str, float]], peak: dict[str, float] | None = None) ->
         lines.append(
             f"| {r['lanes']} | {r['update_ms']:.2f} | {r['per_lane_ms']:.3f} | "
             f"{r['lane_updates_per_s']:.1f} | {r['compile_s']:.1f} | "
-            f"{r['gflop_per_update']:.3g} | {r['gb_per_update']:.3g} | "
+            f"{r['matmul_gflop_per_update']:.4g} | {r['gflop_per_update']:.3g} | "
+            f"{r['gb_per_update']:.3g} | "
             f"{r['flop_per_byte']:.3g} | {r['tflops']:.3g} | {pct} | {roof} |"
         )
     return "\n".join(lines)
@@ -262,7 +314,7 @@ def parse(argv=None):
     p.add_argument("--tiny", action="store_true", help="32-unit networks (smoke test)")
     p.add_argument("--matmul-n", type=int, default=4096, help="size of the reference matmuls")
     p.add_argument("--stream-mb", type=int, default=1024, help="MiB of the memory-rate kernel")
-    p.add_argument("--cost-only", action="store_true", help="XLA's counts only, nothing timed")
+    p.add_argument("--cost-only", action="store_true", help="the counts only, nothing timed")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     return p.parse_args(argv)
 
