@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import datetime
 import os
 import pathlib
@@ -97,6 +98,26 @@ def ints(text: str) -> list[int]:
     if not values or min(values) < 1:
         raise ValueError(f"{text!r}: need comma-separated integers >= 1")
     return values
+
+
+def add_set_option(parser) -> None:
+    """`--set FIELD=VALUE`, repeatable: config overrides for `build_experiment`'s `raw`."""
+
+    def field_value(text: str) -> str:
+        if "=" not in text:
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: expected FIELD=VALUE, e.g. env.n_substeps=5"
+            )
+        return text
+
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        type=field_value,
+        metavar="FIELD=VALUE",
+        help="config override, repeatable, e.g. env.n_substeps=5 or physics_opt=ls_iterations=4",
+    )
 
 
 def force_cpu_devices(num: int) -> None:

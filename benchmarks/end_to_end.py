@@ -46,18 +46,8 @@ def parse(argv=None):
     p.add_argument("--replay-episodes", type=int, default=100, help="replay capacity per lane")
     p.add_argument("--tiny", action="store_true", help="experiments/tiny.py sizes (CPU smoke)")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="FIELD=VALUE",
-        help="config override, repeatable, e.g. env.n_substeps=5 or physics_opt=ls_iterations=4",
-    )
-    args = p.parse_args(argv)
-    for item in args.set:
-        if "=" not in item:
-            p.error(f"--set {item!r}: expected FIELD=VALUE, e.g. env.n_substeps=5")
-    return args
+    common.add_set_option(p)
+    return p.parse_args(argv)
 
 
 def experiment(creature: str, lanes: int, args):

@@ -86,6 +86,7 @@ def parse(argv=None):
     p.add_argument("--seed", type=int, default=0, help="Brax's seed")
     p.add_argument("--tiny", action="store_true", help="experiments/tiny.py sizes (CPU smoke)")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    common.add_set_option(p)  # the env's config is ours on both sides, so are its overrides
     args = p.parse_args(argv)
     if args.chunks < 1:
         p.error("--chunks must be >= 1")
