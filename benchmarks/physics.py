@@ -8,8 +8,9 @@ For each creature and batch B, on whatever device JAX has:
   env steps/s (B·T / run time) and physics steps/s (env steps/s × n_substeps).
 - mjx.step: `jit(scan(vmap(mjx.step)))` over T·n_substeps raw physics steps of the same model
   (ctrl 0, no actuator model), physics steps/s.
-- warp: the same raw loop on `mjx.put_model(..., impl="warp")` when `warp` imports, else the row
-  says "warp not installed".
+- warp: the same raw loop on MJX's Warp implementation, sized for B worlds
+  (`creatures.with_physics_impl`), on a CUDA GPU with `warp` installed; else the row says why it
+  was not run.
 - `--impl jax,warp`: the env rows for each MJX implementation (`creatures.with_physics_impl`,
   sized for B worlds); the Warp row is labelled "env (hebijax.env.step, warp)". Default: jax.
 - MuJoCo C: `mujoco.mj_step` on one CPU thread for the same model (single-robot baseline).
@@ -125,15 +126,13 @@ def variant(creature, args):
 def bench_env(creature, b: int, args, impl: str = "jax") -> list:
     import jax
 
-    from hebijax import creatures
     from hebijax import env as henv
 
     config = env_config(args)
     label = "env (hebijax.env.step)" if impl == "jax" else f"env (hebijax.env.step, {impl})"
-    try:
-        creature = creatures.with_physics_impl(creature, impl, worlds=b)
-    except (RuntimeError, ValueError) as err:
-        return [creature.spec.name, label, b, f"not run: {str(err)[:80]}", "", "", "", ""]
+    creature, why = sized_for(creature, impl, b)
+    if why:
+        return [creature.spec.name, label, b, why, "", "", "", ""]
     keys = jax.random.split(jax.random.key(0), b)
     reset = jax.jit(jax.vmap(lambda k: henv.reset(creature, config, k)[0]))
     states = jax.block_until_ready(reset(keys))
@@ -153,25 +152,33 @@ def bench_env(creature, b: int, args, impl: str = "jax") -> list:
     ]
 
 
+def sized_for(creature, impl: str, b: int):
+    """(the creature on `impl` sized for `b` worlds, "") or (creature, why the row is not run):
+    Warp's kernels need a CUDA GPU, and Warp itself may not be installed."""
+    import jax
+
+    from hebijax import creatures
+
+    if impl == "warp" and jax.default_backend() != "gpu":
+        return creature, f"not run: Warp needs a CUDA GPU (JAX backend: {jax.default_backend()})"
+    try:
+        return creatures.with_physics_impl(creature, impl, worlds=b), ""
+    except (RuntimeError, ValueError) as err:
+        return creature, f"not run: {str(err)[:80]}"
+
+
 def bench_raw(creature, b: int, args, impl: str) -> list:
     import jax
     import jax.numpy as jnp
-    from mujoco import mjx
 
     n_sub = env_config(args).n_substeps
     name, label = creature.spec.name, f"raw mjx.step ({impl})"
-    try:
-        if impl == "warp":
-            import warp  # noqa: F401
-        model = creature.mjx_model if impl == "jax" else mjx.put_model(creature.mj_model, impl=impl)
-        data = mjx.make_data(creature.mj_model, impl=impl).replace(
-            qpos=jnp.asarray(creature.spec.init_qpos, jnp.float32)
-        )
-    except ImportError:
-        return [name, label, b, "warp not installed", "", "", "", ""]
-    except Exception as err:  # noqa: BLE001 - report, do not abort the other rows
-        return [name, label, b, f"failed: {type(err).__name__}: {str(err)[:80]}", "", "", "", ""]
+    creature, why = sized_for(creature, impl, b)
+    if why:
+        return [name, label, b, why, "", "", "", ""]
+    data = creature.make_data().replace(qpos=jnp.asarray(creature.spec.init_qpos, jnp.float32))
     batch = lambda: (jax.tree.map(lambda x: jnp.broadcast_to(x, (b, *x.shape)).copy(), data),)  # noqa: E731
+    model = creature.mjx_model
     lower_s, compile_s, run_s = timed(raw_rollout(model, args.steps * n_sub), batch, args.reps)
     rate = b * args.steps * n_sub / run_s
     return [name, label, b, "", rate, lower_s, compile_s, run_s]
