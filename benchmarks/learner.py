@@ -10,6 +10,7 @@ Usage:
     python benchmarks/learner.py --lanes 1,8,32,128            # seed-size networks
     python benchmarks/learner.py --lanes 1,8 --tiny --no-write # quick smoke run
     python benchmarks/learner.py --lanes 1,128 --cost-only     # FLOP and byte counts only
+    python benchmarks/learner.py --breakdown                   # one lane's matmuls by shape
 Prints a table and (unless --no-write) appends a dated section to benchmarks/RESULTS.md with the
 device kind, the jax/flax/optax versions and the exact command.
 
@@ -121,31 +122,51 @@ def _dot_flops(eqn) -> float:
     return 2.0 * float(np.prod(lhs.shape)) * float(np.prod(rhs.shape)) / float(shared)
 
 
-def _jaxpr_matmul_flops(jaxpr) -> float:
-    total = 0.0
+def _walk_dots(jaxpr, visit, scale: float = 1.0) -> None:
+    """visit(eqn, flops) for every dot_general that one run of `jaxpr` executes: a scan's body
+    `length` times, a cond's dearest branch (an upper bound for one call), sub-jaxprs of jit,
+    custom_jvp/vjp, remat... once. A while loop holding matmuls is refused (trip count unknown)."""
     for eqn in jaxpr.eqns:
         name = eqn.primitive.name
         if name == "dot_general":
-            total += _dot_flops(eqn)
+            visit(eqn, scale * _dot_flops(eqn))
         elif name == "scan":
-            total += eqn.params["length"] * _jaxpr_matmul_flops(eqn.params["jaxpr"].jaxpr)
-        elif name == "cond":  # the dearest branch: an upper bound for one call
-            total += max(_jaxpr_matmul_flops(b.jaxpr) for b in eqn.params["branches"])
+            _walk_dots(eqn.params["jaxpr"].jaxpr, visit, scale * eqn.params["length"])
+        elif name == "cond":
+            branches = [b.jaxpr for b in eqn.params["branches"]]
+            _walk_dots(max(branches, key=_jaxpr_matmul_flops), visit, scale)
         elif name == "while":
             parts = (eqn.params[k].jaxpr for k in ("cond_jaxpr", "body_jaxpr"))
             if sum(map(_jaxpr_matmul_flops, parts)):
                 raise ValueError("matmul_flops: a while loop holds matmuls, trip count unknown")
-        else:  # jit, custom_jvp/vjp, remat, ...: the sub-jaxprs run once
+        else:
             for value in eqn.params.values():
                 sub = getattr(value, "jaxpr", value)
                 if hasattr(sub, "eqns"):
-                    total += _jaxpr_matmul_flops(sub)
-    return total
+                    _walk_dots(sub, visit, scale)
+
+
+def _jaxpr_matmul_flops(jaxpr) -> float:
+    total = [0.0]
+    _walk_dots(jaxpr, lambda _, flops: total.__setitem__(0, total[0] + flops))
+    return total[0]
 
 
 def matmul_flops(fn, *args) -> float:
     """Matmul FLOPs of one call of fn(*args), counted from its jaxpr (card-independent)."""
     return _jaxpr_matmul_flops(jax.make_jaxpr(fn)(*args).jaxpr)
+
+
+def matmul_breakdown(fn, *args) -> dict[str, float]:
+    """Matmul FLOPs of one call of fn(*args) by operand shapes ("[lhs] x [rhs]"), dearest first."""
+    tally: dict[str, float] = {}
+
+    def visit(eqn, flops):
+        key = " x ".join(str(list(v.aval.shape)) for v in eqn.invars)
+        tally[key] = tally.get(key, 0.0) + flops
+
+    _walk_dots(jax.make_jaxpr(fn)(*args).jaxpr, visit)
+    return dict(sorted(tally.items(), key=lambda kv: -kv[1]))
 
 
 def matmul_rate(n: int, precision: str, chain: int = 8, reps: int = 3) -> float:
@@ -229,6 +250,22 @@ def cost_lanes(config, env, lanes: int) -> dict[str, float]:
         "lanes": lanes,
         **cost_fields(update_cost(config, env, filled_state(config, env, lanes))),
     }
+
+
+def breakdown_table(config, env, top: int = 12) -> str:
+    """One lane's update: its `top` dearest matmul shapes, their GFLOP and share, and the rest."""
+    parts = agent.build(config, env)
+    one = jax.tree.map(lambda x: x[0], filled_state(config, env, 1))
+    tally = matmul_breakdown(lambda s: agent.learner_update(parts, s)[0], one)
+    total = sum(tally.values())
+    lines = ["| operands (lhs x rhs) | GFLOP | share % |", "|---|---:|---:|"]
+    items = list(tally.items())
+    for key, flops in items[:top]:
+        lines.append(f"| {key} | {flops / 1e9:.3f} | {100 * flops / total:.1f} |")
+    rest, others = sum(f for _, f in items[top:]), max(len(items) - top, 0)
+    lines.append(f"| {others} other shapes | {rest / 1e9:.3f} | {100 * rest / total:.1f} |")
+    lines.append(f"| all ({len(items)} shapes) | {total / 1e9:.3f} | 100 |")
+    return "\n".join(lines)
 
 
 def cost_table(rows: list[dict[str, float]]) -> str:
@@ -315,6 +352,11 @@ def parse(argv=None):
     p.add_argument("--matmul-n", type=int, default=4096, help="size of the reference matmuls")
     p.add_argument("--stream-mb", type=int, default=1024, help="MiB of the memory-rate kernel")
     p.add_argument("--cost-only", action="store_true", help="the counts only, nothing timed")
+    p.add_argument(
+        "--breakdown",
+        action="store_true",
+        help="one lane's matmul FLOPs by operand shapes (from the jaxpr), nothing timed",
+    )
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     return p.parse_args(argv)
 
@@ -327,6 +369,9 @@ def main(argv=None) -> None:
         small = dict(policy_torso=(32, 32), policy_head=(32,), critic_torso=(32, 32))
         config = dataclasses.replace(config, critic_head=(32,), **small)
     env = synthetic_env(args.obs_dim, args.act_dim, args.tasks)
+    if args.breakdown:
+        print(breakdown_table(config, env))
+        return
     if args.cost_only:
         print(cost_table([cost_lanes(config, env, e) for e in lanes]))
         return

@@ -99,3 +99,18 @@ def test_matmul_flops_refuses_a_while_loop_over_matmuls():
 
 def test_memory_rate_is_a_finite_positive_rate():
     assert 0 < bench.memory_rate(1, reps=2) < math.inf
+
+
+def test_matmul_breakdown_by_shape_by_hand_and_sums_to_the_count():
+    w1, w2 = jnp.ones((8, 16)), jnp.ones((16, 4))
+    forward = lambda x: jnp.tanh(x @ w1) @ w2
+    tally = bench.matmul_breakdown(forward, jnp.ones((5, 8)))
+    assert tally == {"[5, 8] x [8, 16]": 1280.0, "[5, 16] x [16, 4]": 640.0}
+    assert list(tally) == ["[5, 8] x [8, 16]", "[5, 16] x [16, 4]"]  # dearest first
+
+    def loss(ws, x):
+        return jnp.sum(jnp.tanh(x @ ws[0]) @ ws[1])
+
+    args = ((w1, w2), jnp.ones((5, 8)))
+    total = sum(bench.matmul_breakdown(jax.grad(loss), *args).values())
+    assert total == bench.matmul_flops(jax.grad(loss), *args) == 4480.0
