@@ -190,17 +190,21 @@ def matmul_rate(n: int, precision: str, chain: int = 8, reps: int = 3) -> float:
     return 2.0 * n**3 * chain / float(np.median(times))
 
 
-def memory_rate(mib: int, reps: int = 5) -> float:
-    """Measured bytes/s of one streaming elementwise kernel: read and write `mib` MiB of float32."""
-    x = jnp.ones((mib * 2**20 // 4,), jnp.float32)
-    run = jax.jit(lambda v: v * 1.0001 + 1e-4)
-    jax.block_until_ready(run(x))
+def memory_rate(mib: int, reps: int = 5, passes: int = 8) -> float:
+    """Measured bytes/s of a streaming elementwise kernel: `passes` dependent passes that each read
+    and write `mib` MiB of float32 in place (one jitted loop, the buffer donated: no allocation
+    and one host sync per `passes`, so launch and timer overheads are spread over them)."""
+    run = jax.jit(
+        lambda v: jax.lax.fori_loop(0, passes, lambda _, x: x * 1.0001 + 1e-4, v),
+        donate_argnums=0,
+    )
+    x = jax.block_until_ready(run(jnp.ones((mib * 2**20 // 4,), jnp.float32)))
     times = []
     for _ in range(reps):
         t0 = time.perf_counter()
-        jax.block_until_ready(run(x))
+        x = jax.block_until_ready(run(x))
         times.append(time.perf_counter() - t0)
-    return 2.0 * x.nbytes / float(np.median(times))
+    return 2.0 * passes * x.nbytes / float(np.median(times))
 
 
 def roofline(row: dict, matmul: float, memory: float) -> float:
@@ -332,7 +336,7 @@ def section(args, config, rows, peak) -> str:
         f"after a compile run\n"
         f"- Matmul rate measured in this run ([{args.matmul_n}]^2 float32, chained): "
         f"default {peak['default'] / 1e12:.3g} TFLOP/s, highest {peak['highest'] / 1e12:.3g} "
-        f"TFLOP/s; memory rate (one streaming kernel, {args.stream_mb} MiB): "
+        f"TFLOP/s; memory rate (a streaming kernel, 8 in-place passes over {args.stream_mb} MiB): "
         f"{peak['memory'] / 1e9:.4g} GB/s, so the roofline's ridge is at "
         f"{peak['default'] / peak['memory']:.3g} FLOP/byte at the default precision\n"
         f"- Command: `{cmd}`\n\n{table(rows, peak)}\n"
