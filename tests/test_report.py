@@ -241,3 +241,17 @@ def test_branch_table_sets_a_branch_beside_its_source_after_the_branch_point(tmp
     assert "### Branches beside their sources" in report.make_report(
         runs and [src, b], tmp_path / "r.md"
     )
+
+
+def test_per_seed_table_lists_each_seed_per_arm(tmp_path):
+    """Lane 0 (arm base) passes from episode 21 (threshold 25), lane 1 (arm guard) from 11 (15);
+    both pass all of their last 10 first sequences (episodes 51-60)."""
+    a = _fake_run(
+        tmp_path, "a", "dog", "stand_upright", reach_at=(30, 20), lane_arms=["base", "guard"]
+    )
+    b = _fake_run(tmp_path, "b", "daisy4", "turn_left", reach_at=(30, 99))  # lane 1: never
+    text = report.make_report([a, b], tmp_path / "rep" / "report.md")
+    assert "| a | stand_upright [base] | 60 | 25 | 1 of 1 | 1.0 |" in text
+    assert "| a | stand_upright [guard] | 60 | 15 | 1 of 1 | 1.0 |" in text
+    # lane 1 of b would pass from episode 90, past its 60: not reached, none of its last 10 passed
+    assert "| b | turn_left | 60 | 25, n.r. | 1 of 2 | 1.0, 0.0 |" in text

@@ -368,6 +368,40 @@ def table_failures(runs: Sequence[Run]) -> str:
     return "\n".join(lines) + "\n" if n else ""
 
 
+def _fmt_rate(value: float | None) -> str:
+    return "—" if value is None else f"{value:.1f}"
+
+
+def table_seeds(runs: Sequence[Run]) -> str:
+    """Per run, task and arm: each seed's episodes to threshold (n.r. where not reached) and its
+    success rate over the last window of first sequences, lanes in seed order."""
+    lines = [
+        f"### Per seed (episodes to threshold; success rate of the last {evaluate.WINDOW} first "
+        "sequences)",
+        "",
+        "| run | task | episodes run | episodes to threshold, per seed | seeds reached "
+        "| final success rate, per seed |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in runs:
+        for task, arm, lanes in _cells(r):
+            per_lane = [r.results["lanes"][lane]["tasks"].get(task) for lane in lanes]
+            per_lane = [t for t in per_lane if t]
+            if not per_lane:
+                continue
+            reached = [t["episodes_to_threshold"] for t in per_lane]
+            name = f"{task} [{arm}]" if arm else task
+            thresholds = ", ".join(_fmt_ours(e) for e in reached)
+            rates = ", ".join(_fmt_rate(t["final_success_rate"]) for t in per_lane)
+            count = sum(e is not None for e in reached)
+            episodes = r.results["aggregate"]["num_episodes"]
+            lines.append(
+                f"| {r.path.name} | {name} | {episodes} | {thresholds} | {count} of "
+                f"{len(reached)} | {rates} |"
+            )
+    return "\n".join(lines) + "\n" if len(lines) > 4 else ""
+
+
 def branch_source(run: Run, runs: Sequence[Run]) -> Run | None:
     """The run among `runs` that `run` was branched from (`hebijax.train --branch_from`): the
     one, run past the branch point, whose episode rows up to it are the rows the branch copied.
@@ -560,7 +594,7 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     runs = [load_run(pathlib.Path(d)) for d in run_dirs]
     out.parent.mkdir(parents=True, exist_ok=True)
     sections = [table1(runs), table_multi(runs), table_reach(runs), table_terrain(runs)]
-    sections += [table_failures(runs), table_branches(runs)]
+    sections += [table_seeds(runs), table_failures(runs), table_branches(runs)]
     text = [
         "# hebijax results beside the paper (Hafner et al. 2020)",
         "",
