@@ -91,6 +91,31 @@ def test_critic_per_head_equals_shared_action(nets):
         np.testing.assert_allclose(per_head[:, k], shared[:, k], rtol=1e-5, atol=1e-6)
 
 
+def test_critic_first_layer_is_the_concatenated_dense_layer(nets):
+    """The critic's first Linear runs as obs @ W[:O] + a @ W[O:] + b: by hand on concat(obs, a),
+    Q must be the same function of the same parameters (up to float rounding)."""
+    from hebijax.sacx import networks as nw
+
+    q_params = nets.critic_init(jax.random.key(12))
+    obs = jax.random.normal(jax.random.key(13), (6, O))
+    a = jax.random.uniform(jax.random.key(14), (6, A), minval=-1, maxval=1)
+    torso = q_params["torso"]
+    h = nw._torso_apply(torso, jnp.concatenate([obs, a], axis=-1))  # the concatenated form
+    by_hand = nw._heads_apply(q_params["heads"], h, per_head=False)[..., 0]  # [6, K]
+    np.testing.assert_allclose(nets.critic_apply(q_params, obs, a), by_hand, rtol=1e-5, atol=1e-6)
+
+
+def test_critic_per_head_broadcasts_one_observation_over_many_actions(nets):
+    """V' passes obs [1, B, O] against actions [N, B, K, A]: the same Q as the explicit copy."""
+    q_params = nets.critic_init(jax.random.key(15))
+    obs = jax.random.normal(jax.random.key(16), (1, 6, O))
+    acts = jax.random.uniform(jax.random.key(17), (3, 6, K, A), minval=-1, maxval=1)
+    broadcast = nets.critic_apply_per_head(q_params, obs, acts)  # [3, 6, K]
+    copied = nets.critic_apply_per_head(q_params, jnp.broadcast_to(obs, (3, 6, O)), acts)
+    assert broadcast.shape == (3, 6, K)
+    np.testing.assert_allclose(broadcast, copied, rtol=1e-6, atol=1e-7)
+
+
 def test_critic_clips_actions(nets):
     q_params = nets.critic_init(jax.random.key(11))
     obs = jnp.ones((O,))

@@ -60,7 +60,7 @@ def critic_targets(
     log_pi = gaussian_log_prob(mean[:, :length], std[:, :length], seg.action[:, :, None, :])
     log_rho = log_pi - seg.log_b[..., None]  # [B, L, K]
     a_n = _sample_actions(key, mean[:, 1:], std[:, 1:], num_samples)  # [N, B, L, K, A]
-    obs_n = jnp.broadcast_to(seg.obs[None, :, 1:], (num_samples, *seg.obs[:, 1:].shape))
+    obs_n = seg.obs[None, :, 1:]  # [1, B, L, O]: broadcast against the N samples, not copied
     v_tp1 = jnp.mean(nets.critic_apply_per_head(target_critic, obs_n, a_n), axis=0)  # [B, L, K]
     q_t = nets.critic_apply(target_critic, seg.obs[:, :length], seg.action)  # [B, L, K]
     disc = jnp.full(q_t.shape, discount, q_t.dtype)  # [B, L, K]

@@ -38,7 +38,8 @@ class Networks(NamedTuple):
     critic_init(key) -> params
     critic_apply(params, obs [..., O], action [..., A]) -> q [..., K]   (one action, all heads)
     critic_apply_per_head(params, obs [..., O], actions [..., K, A]) -> q [..., K]
-        (head k evaluated at its own action actions[..., k, :])
+        (head k evaluated at its own action actions[..., k, :]; obs's leading axes need only
+        broadcast against the actions', so one observation can meet many sampled actions)
     policy_apply_preact(params, obs [..., O]) -> (mean, std, z [..., K, 2A]) with z the
         head's pre-tanh outputs (for the loss's saturation guard); None in hand-made test nets
     """
@@ -107,10 +108,25 @@ def _torso_init(key: jax.Array, n_in: int, sizes: Sequence[int]) -> Params:
 
 def _torso_apply(p: Params, x: jax.Array) -> jax.Array:
     """Linear -> ELU -> LayerNorm -> (Linear -> ELU)*: [..., in] -> [..., H]."""
-    h = layer_norm(p["ln"], jax.nn.elu(dense(p["layers"][0], x)))
+    return _torso_rest(p, dense(p["layers"][0], x))
+
+
+def _torso_rest(p: Params, first: jax.Array) -> jax.Array:
+    """After the first Linear: ELU -> LayerNorm -> (Linear -> ELU)*, [..., H0] -> [..., H]."""
+    h = layer_norm(p["ln"], jax.nn.elu(first))
     for layer in p["layers"][1:]:
         h = jax.nn.elu(dense(layer, h))
     return h
+
+
+def _critic_first_layer(p: Params, obs: jax.Array, action: jax.Array) -> jax.Array:
+    """The critic torso's first Linear on concat(obs, action), as obs @ W[:O] + action @ W[O:] + b
+    (the same function and parameters): obs [..., O] and action [..., A] broadcast against each
+    other, so an observation met with many actions (N samples x K intentions in V') is
+    multiplied once. -> [..., H0]."""
+    w, b = p["layers"][0]["w"], p["layers"][0]["b"]
+    obs_dim = obs.shape[-1]
+    return obs @ w[:obs_dim] + action @ w[obs_dim:] + b
 
 
 def _heads_init(key, k: int, n_in: int, sizes: Sequence[int], n_out: int, out_scale: float):
@@ -183,16 +199,16 @@ def make_networks(
         }
 
     def critic_apply(params, obs, action):
-        x = jnp.concatenate([(obs - offset) * scale, jnp.clip(action, -1.0, 1.0)], axis=-1)
-        h = _torso_apply(params["torso"], x)  # [..., H]
+        a = jnp.clip(action, -1.0, 1.0)
+        first = _critic_first_layer(params["torso"], (obs - offset) * scale, a)  # [..., H0]
+        h = _torso_rest(params["torso"], first)  # [..., H]
         return _heads_apply(params["heads"], h, per_head=False)[..., 0]  # [..., K]
 
     def critic_apply_per_head(params, obs, actions):
-        obs_k = jnp.broadcast_to(
-            ((obs - offset) * scale)[..., None, :], (*actions.shape[:-1], obs_dim)
-        )
-        x = jnp.concatenate([obs_k, jnp.clip(actions, -1.0, 1.0)], axis=-1)  # [..., K, O+A]
-        h = _torso_apply(params["torso"], x)  # [..., K, H]
+        a = jnp.clip(actions, -1.0, 1.0)  # [..., K, A]
+        obs_k = ((obs - offset) * scale)[..., None, :]  # [..., 1, O]
+        first = _critic_first_layer(params["torso"], obs_k, a)  # [..., K, H0]
+        h = _torso_rest(params["torso"], first)  # [..., K, H]
         return _heads_apply(params["heads"], h, per_head=True)[..., 0]  # [..., K]
 
     return Networks(
