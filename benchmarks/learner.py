@@ -103,12 +103,12 @@ def update_cost(config: agent.AgentConfig, env: EnvFns, state: agent.TrainState)
     matmul FLOPs ("matmul_flops") and XLA's {"flops", "bytes"} (nan where the backend does not
     report one)."""
     parts = agent.build(config, env)
-    update = jax.vmap(lambda x: agent.learner_update(parts, x)[0])
-    cost = jax.jit(update).lower(state).compile().cost_analysis()
+    traced = jax.jit(jax.vmap(lambda x: agent.learner_update(parts, x)[0])).trace(state)
+    cost = traced.lower().compile().cost_analysis()  # one trace for both counts
     cost = (cost[0] if isinstance(cost, list | tuple) else cost) or {}
     nan = float("nan")
     return {
-        "matmul_flops": matmul_flops(update, state),
+        "matmul_flops": _jaxpr_matmul_flops(traced.jaxpr.jaxpr),
         "flops": float(cost.get("flops", nan)),
         "bytes": float(cost.get("bytes accessed", nan)),
     }
@@ -147,9 +147,9 @@ def _walk_dots(jaxpr, visit, scale: float = 1.0) -> None:
 
 
 def _jaxpr_matmul_flops(jaxpr) -> float:
-    total = [0.0]
-    _walk_dots(jaxpr, lambda _, flops: total.__setitem__(0, total[0] + flops))
-    return total[0]
+    flops: list[float] = []
+    _walk_dots(jaxpr, lambda _, f: flops.append(f))
+    return sum(flops)
 
 
 def matmul_flops(fn, *args) -> float:
