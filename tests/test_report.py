@@ -255,3 +255,18 @@ def test_per_seed_table_lists_each_seed_per_arm(tmp_path):
     assert "| a | stand_upright [guard] | 60 | 15 | 1 of 1 | 1.0 |" in text
     # lane 1 of b would pass from episode 90, past its 60: not reached, none of its last 10 passed
     assert "| b | turn_left | 60 | 25, n.r. | 1 of 2 | 1.0, 0.0 |" in text
+
+
+def test_a_run_off_its_experiments_defaults_is_tagged_with_the_fields(tmp_path):
+    """A single-task run whose config sets agent.obs_16bit=True (single_task.py's default: False)
+    and a changed seed (not a setting: untagged) is marked in Table 1 and the per-seed table; a
+    run of the shared defaults is not."""
+    a = _fake_run(tmp_path, "a", "daisy4", "stand_upright", agent={"obs_16bit": True}, seed=7)
+    b = _fake_run(tmp_path, "b", "daisy4", "stand_upright")
+    assert report.setting_tags(report.load_run(a)) == ("agent.obs_16bit=True",)
+    assert report.setting_tags(report.load_run(b)) == ()
+    text = report.make_report([a, b], tmp_path / "rep" / "report.md")
+    # Daisy4 StandUpright, paper <20: both reach at 25 (1.25x of 20)
+    assert "25 / <20 (1.25x) [agent.obs_16bit=True]; 25 / <20 (1.25x) |" in text
+    assert "| a | stand_upright [agent.obs_16bit=True] | 60 | 25, 25 |" in text
+    assert "| b | stand_upright | 60 | 25, 25 |" in text

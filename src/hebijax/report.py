@@ -120,13 +120,56 @@ def arm_aggregates(run: Run) -> list[tuple[str, dict]]:
     return list(by_arm.items()) if by_arm else [("", run.results["aggregate"])]
 
 
+# Config fields that do not change what a run learns, or that the tables show otherwise (arms as
+# [arm]); every other field that differs from the experiment's default tags the run.
+_UNTAGGED_FIELDS = frozenset(
+    {"seed", "num_seeds", "budget_episodes", "chunk_episodes", "log", "eval", "realtime", "arms"}
+)
+_EXPERIMENTS = pathlib.Path(__file__).resolve().parents[2] / "experiments"
+
+
+def _flat(tree: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in tree.items():
+        out |= _flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
+    return out
+
+
+def setting_tags(run: Run) -> tuple[str, ...]:
+    """``field=value`` for every field where a single-task run's config differs from what
+    ``experiments/single_task.py`` gives its creature and tasks today (a variant, e.g.
+    ``agent.obs_16bit=True``), fields added since the run counting as their defaults. () for other
+    families, or where the experiments folder is not beside the package (an installed wheel)."""
+    spec_file = _EXPERIMENTS / "single_task.py"
+    if run.family != "single_task" or not spec_file.exists():
+        return ()
+    from hebijax import configs
+    from hebijax.config import load_experiment
+
+    tasks = "+".join(run.tasks)
+    default = json.loads(
+        load_experiment(f"{spec_file}:{run.creature},{tasks}").to_json_best_effort()
+    )
+    ours, theirs = _flat(configs.with_defaults(run.config, default)), _flat(default)
+    return tuple(
+        f"{k}={ours.get(k)!r}"
+        for k in sorted(set(ours) | set(theirs))
+        if ours.get(k) != theirs.get(k) and k.split(".")[0] not in _UNTAGGED_FIELDS
+    )
+
+
 def _arm_cells(run: Run, task: str, ref) -> list[str]:
-    """One Table 1 cell text per arm of `run` that measured `task` ("... [arm]" with arms)."""
+    """One Table 1 cell text per arm of `run` that measured `task` ("... [arm]" with arms, and a
+    tag per setting that differs from the experiment's default)."""
     cells = []
     for arm, agg in arm_aggregates(run):
         a = agg["tasks"].get(task)
         if a:
-            tags = ([arm] if arm else []) + (["branch"] if run.branch is not None else [])
+            tags = (
+                ([arm] if arm else [])
+                + list(setting_tags(run))
+                + (["branch"] if run.branch is not None else [])
+            )
             cells.append(cell(a["episodes_to_threshold"], ref) + "".join(f" [{t}]" for t in tags))
     return cells
 
@@ -168,7 +211,8 @@ def table1(runs: Sequence[Run]) -> str:
             "",
             "Cells with several values (`;`): one per run, in the order of the Runs table, and "
             "one per arm (`[arm]`, config.arms: the same seeds, one setting of the per-lane "
-            "agent fields each). "
+            "agent fields each). `[field=value]`: a run whose config differs there from what "
+            "its experiment gives by default (a variant, not the shared defaults). "
             "`[branch]`: a run branched from another (`--branch_from`), whose episodes up to "
             "the branch point are its source's, so not an independent seed.",
         ]
@@ -384,13 +428,14 @@ def table_seeds(runs: Sequence[Run]) -> str:
         "|---|---|---|---|---|---|",
     ]
     for r in runs:
+        settings = "".join(f" [{t}]" for t in setting_tags(r))
         for task, arm, lanes in _cells(r):
             per_lane = [r.results["lanes"][lane]["tasks"].get(task) for lane in lanes]
             per_lane = [t for t in per_lane if t]
             if not per_lane:
                 continue
             reached = [t["episodes_to_threshold"] for t in per_lane]
-            name = f"{task} [{arm}]" if arm else task
+            name = (f"{task} [{arm}]" if arm else task) + settings
             thresholds = ", ".join(_fmt_ours(e) for e in reached)
             rates = ", ".join(_fmt_rate(t["final_success_rate"]) for t in per_lane)
             count = sum(e is not None for e in reached)
