@@ -73,10 +73,13 @@ TASK_SETS: dict[str, tuple[str, ...]] = {
     "reach": ("walk_forward", "walk_backward", "stand_upright", "reach_target"),
 }
 
-# Success thresholds (paper appendix). `reach_min_mean_reward` is NOT from the paper (it gives no
-# ReachTarget threshold): our assumption, mean reward 0.5 = on average within 25 cm of the target.
-# `stand_min_mean_reward` is NOT from the paper either (it names no StandUpright threshold beyond
-# the attitude bound): our assumption, added after the first GPU runs (docs/results/README.md).
+# Success thresholds. From the paper's appendix: the walk speed, the turn rate, the foot height and
+# the attitude bound. `reach_min_mean_reward` is NOT from the paper (it gives no ReachTarget
+# threshold): our assumption, mean reward 0.5 = on average within 25 cm of the target. Both stand
+# bounds, `stand_max_speed` and `stand_min_mean_reward`, are NOT from the paper either (it names no
+# StandUpright threshold beyond the attitude bound): our assumptions, the reward bound added after
+# the first GPU runs (docs/results/README.md, Finding 4; how each bound moves the stored stand
+# cells: benchmarks/stand_threshold_probe.py).
 # Level and truly still alone passed a collapsed Daisy whose legs kept moving (first-sequence
 # returns 20-90 of 400 scored as successes); the paper's measure is the intention reward, so a
 # stand must also earn a mean StandUpright reward of 0.5 per step (r_up + r_still under r_rot).
@@ -84,7 +87,7 @@ THRESHOLDS: dict[str, float] = {
     "walk_min_speed": 0.1,  # m/s mean torso speed along v̂
     "turn_min_yaw_rate": 0.05,  # rad/s mean yaw rate in dir
     "lift_min_height": 0.01,  # m mean height of foot i above the stand foot
-    "stand_max_speed": 0.05,  # m/s mean |v_xy|
+    "stand_max_speed": 0.05,  # m/s mean |v_xy|; assumption (see above)
     "max_abs_roll_pitch": 0.4,  # rad, |roll| and |pitch| throughout, every task
     "reach_min_mean_reward": 0.5,  # assumption (see above)
     "stand_min_mean_reward": 0.5,  # assumption (see above)
