@@ -32,7 +32,7 @@ from flax import struct
 from mujoco import mjx
 
 from hebijax import actuators as act
-from hebijax import rewards, sensors
+from hebijax import precision, rewards, sensors
 from hebijax.creatures import terrain
 from hebijax.rewards import Proprio
 
@@ -91,6 +91,9 @@ class EnvConfig:
     # kit's clamps (X8-16 20 N·m, X8-9 10 N·m: half their peak torque [S: gains18]). 1.9 puts
     # the X8 clamps at their peak torque (38 and 19 N·m): a what-if of the firmware's gains.
     pos_clamp_scale: float = 1.0
+    # Matmul precision of everything the env traces (hebijax.precision): "default" lets a GPU run
+    # MJX's float32 products in TF32; "highest" keeps full float32, as on a CPU.
+    matmul_precision: str = "default"
 
     def __post_init__(self):
         ints = ("n_substeps", "episode_steps", "sequence_steps", "history")
@@ -113,6 +116,7 @@ class EnvConfig:
         lo, hi = self.target_distance
         if not 0.0 < lo <= hi:
             raise ValueError(f"EnvConfig.target_distance = {self.target_distance!r}")
+        precision.check("EnvConfig.matmul_precision", self.matmul_precision)
         if self.stand_foot not in rewards.STAND_FOOT_READINGS:
             allowed = ", ".join(rewards.STAND_FOOT_READINGS)
             raise ValueError(f"EnvConfig.stand_foot = {self.stand_foot!r}; allowed: {allowed}")
@@ -238,11 +242,17 @@ def _sample_target(key, config: EnvConfig, origin_xy) -> jax.Array:
 
 def reset(creature, config: EnvConfig, key: jax.Array):
     """New episode: default pose, feet on the ground. Returns (EnvState, obs [O], Proprio).
+    Traced under `config.matmul_precision`.
 
     Every module starts cool (winding and housing 34 °C, body 32 °C; `actuators.init_state`):
     no heat carries over from the last episode, as it would on a robot that runs on. Within a
     20 s episode the learned Daisy4 walks heat their shoulder windings to 64-98 °C
     (`docs/results/cpu_walk/README.md`), far below the 155 °C derating limit."""
+    with precision.scope(config.matmul_precision):
+        return _reset(creature, config, key)
+
+
+def _reset(creature, config: EnvConfig, key: jax.Array):
     _check_timing(creature, config)
     spec = creature.spec
     k_model, k_act, k_target, k_noise, k_state = jax.random.split(key, 5)
@@ -388,8 +398,14 @@ def step(creature, config: EnvConfig, state: EnvState, action):
     """One 25 ms control step with action d [A] (rad, in [δmin, δmax] about α).
 
     Returns (EnvState, obs [O], Proprio, info). A NaN entry holds that joint's previous set point
-    and is counted in `info["nan_actions"]`. Wrong shape or dtype raises at trace time.
+    and is counted in `info["nan_actions"]`. Wrong shape or dtype raises at trace time. Traced
+    under `config.matmul_precision`.
     """
+    with precision.scope(config.matmul_precision):
+        return _step(creature, config, state, action)
+
+
+def _step(creature, config: EnvConfig, state: EnvState, action):
     action = _check_action(creature, action)
     TRACE_COUNT[creature.spec.name] = TRACE_COUNT.get(creature.spec.name, 0) + 1
     spec = creature.spec

@@ -38,6 +38,7 @@ import numpy as np
 import optax
 from flax import struct
 
+from hebijax import precision
 from hebijax import replay as rb
 from hebijax.sacx import losses
 from hebijax.sacx.networks import Networks, Params, gaussian_log_prob, make_networks
@@ -122,6 +123,9 @@ class AgentConfig:
     obs_offset: tuple[float, ...] | None = None  # fixed observation scaling (obs - offset) * scale
     obs_scale: tuple[float, ...] | None = None
     lane_batching: str = "vmap"  # "vmap" (parallel) or "map" (lax.map: bitwise lane-exact on CPU)
+    # Matmul precision of the networks (learner update and actor policy; hebijax.precision):
+    # "default" lets a GPU use TF32, "highest" keeps full float32.
+    matmul_precision: str = "default"
 
     def validate(self) -> "AgentConfig":
         """Raise ValueError naming the field, its value and what is allowed; return self."""
@@ -164,6 +168,12 @@ class AgentConfig:
         _require(self, "target_update", self.target_update in TARGET_UPDATES, TARGET_UPDATES)
         _require(self, "scheduler", self.scheduler in SCHEDULERS, SCHEDULERS)
         _require(self, "lane_batching", self.lane_batching in LANE_BATCHING, LANE_BATCHING)
+        _require(
+            self,
+            "matmul_precision",
+            self.matmul_precision in precision.PRECISIONS,
+            precision.PRECISIONS,
+        )
         _require(self, "sacq_discounting", self.sacq_discounting in DISCOUNTINGS, DISCOUNTINGS)
         _require(self, "sacq_eta", self.sacq_eta > 0, "> 0")
         _require(self, "sacq_beta", 0 < self.sacq_beta <= 1, "in (0, 1]")
@@ -460,7 +470,8 @@ def act_step(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, Any]]:
     chosen = parts.scheduler.sample(st.scheduler, k_sched, a.history, h)
     intention = jnp.where(switch, chosen, a.intention)
     history = jnp.where(switch, a.history.at[h].set(intention), a.history)  # [H]
-    mean, std = parts.nets.policy_apply(st.policy, a.obs)  # [K, A]
+    with precision.scope(parts.config.matmul_precision):
+        mean, std = parts.nets.policy_apply(st.policy, a.obs)  # [K, A]
     mu, sigma = mean[intention], std[intention]  # [A]
     a_raw = mu + sigma * jax.random.normal(k_act, mu.shape)  # [A]
     log_b = gaussian_log_prob(mu, sigma, a_raw)  # []
@@ -551,7 +562,13 @@ def update_gradients(parts: Parts, st: TrainState, seg: rb.Segment, k_v, k_pi):
 
 
 def learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, jax.Array]]:
-    """One SAC-X learner step for one lane (SACX.md 7.1): Retrace critic + SVG(0) policy."""
+    """One SAC-X learner step for one lane (SACX.md 7.1): Retrace critic + SVG(0) policy, traced
+    under `config.matmul_precision`."""
+    with precision.scope(parts.config.matmul_precision):
+        return _learner_update(parts, st)
+
+
+def _learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str, jax.Array]]:
     c, opt = parts.config, parts.optimizer
     key, k_sample, k_v, k_pi = jax.random.split(_key(st.key), 4)
     seg = rb.sample(st.replay, k_sample, c.batch_size)  # [B, ...]
