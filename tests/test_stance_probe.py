@@ -49,3 +49,32 @@ def test_probe_refuses_a_task_that_is_not_a_walk(tiny_run, monkeypatch):
     monkeypatch.syspath_prepend(str(_PATH.parent))  # its sibling import (actuator_probe)
     with pytest.raises(SystemExit, match="--task='stand_upright': the stance probe is for walk"):
         probe.main([str(tiny_run), "--task", "stand_upright"])
+
+
+def test_probe_runs_through_on_a_tiny_walk_run(tmp_path, monkeypatch, capsys):
+    """The whole probe on a tiny WalkForward run (experiments/tiny.py: 2 lanes, 20-step episodes
+    of two 10-step sequences): one row per policy mode and sequence, every estimate finite."""
+    import signal
+
+    from hebijax import train
+
+    monkeypatch.syspath_prepend(str(_PATH.parent))  # its sibling import (actuator_probe)
+    workdir = tmp_path / "walk"
+    spec = f"--config={_PATH.parents[1] / 'experiments' / 'tiny.py'}:daisy4,walk_forward,fixed"
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        assert train.cli([spec, f"--workdir={workdir}"]) == 0
+    finally:
+        for s, h in handlers.items():
+            signal.signal(s, h)
+    capsys.readouterr()
+    probe.main([str(workdir), "--task", "walk_forward"])
+    rows = [
+        r for r in capsys.readouterr().out.splitlines() if r.startswith(("| sampled", "| mean"))
+    ]
+    assert [r.split("|")[1:4] for r in rows] == [
+        [f" {mode} ", " 0 ", f" {seq} "] for mode in ("sampled", "mean") for seq in (1, 2)
+    ]
+    for r in rows:  # est. v, true v and bias are numbers (empty splits may print nan)
+        est_v, true_v, bias = (float(x) for x in r.split("|")[4:7])
+        assert np.isfinite([est_v, true_v, bias]).all()
