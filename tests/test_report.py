@@ -270,3 +270,5 @@ def test_a_run_off_its_experiments_defaults_is_tagged_with_the_fields(tmp_path):
     assert "25 / <20 (1.25x) [agent.obs_16bit=True]; 25 / <20 (1.25x) |" in text
     assert "| a | stand_upright [agent.obs_16bit=True] | 60 | 25, 25 |" in text
     assert "| b | stand_upright | 60 | 25, 25 |" in text
+    assert "| a | daisy4 | stand_upright | `agent.obs_16bit=True` | 2 | 60 |" in text  # Runs
+    assert "| b | daisy4 | stand_upright | — | 2 | 60 |" in text

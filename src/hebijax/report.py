@@ -651,15 +651,16 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
     text += [
         "## Runs",
         "",
-        "| run | creature | tasks | seeds | episodes run |",
-        "|---|---|---|---|---|",
+        "| run | creature | tasks | settings off the defaults | seeds | episodes run |",
+        "|---|---|---|---|---|---|",
     ]
     for r in runs:
         agg = r.results["aggregate"]
         arms = [a for a, _ in arm_aggregates(r) if a]
         tasks = ",".join(r.tasks) + (f" (arms: {', '.join(arms)})" if arms else "")
+        settings = ", ".join(f"`{t}`" for t in setting_tags(r)) or "—"
         text.append(
-            f"| {r.path.name} | {r.creature} | {tasks} | {agg['num_seeds']} "
+            f"| {r.path.name} | {r.creature} | {tasks} | {settings} | {agg['num_seeds']} "
             f"| {agg['num_episodes']} |"
         )
     branches = [f"- {r.path.name}: {branch_note(r)}" for r in runs if r.branch is not None]
