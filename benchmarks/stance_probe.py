@@ -141,6 +141,11 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     return jax.jit(run)
 
 
+def _signed(x: float) -> str:
+    """A bias over a subset of steps; "—" where the subset was empty (its mean is NaN)."""
+    return "—" if np.isnan(x) else f"{x:+.3f}"
+
+
 def main(argv=None) -> None:
     import jax
     from actuator_probe import resting_height  # a sibling script
@@ -183,9 +188,9 @@ def main(argv=None) -> None:
                     f"| {mode} | {episode} | {s // seq + 1} | {m['est_v']:.3f} | {m['true_v']:.3f} "
                     f"| {m['bias']:+.3f} | {m['minus_foot_v']:+.3f} | {m['share_not_lowest']:.0%} "
                     f"| {m['share_switch']:.0%} | {m['share_down']:.0%} "
-                    f"| {m['bias_down_steady']:+.3f} | {m['bias_switch']:+.3f} "
-                    f"| {m['bias_up']:+.3f} | {m['over_step_v']:.3f} "
-                    f"| {m['over_step_bias']:+.3f} | {m['over_step_bias_switch']:+.3f} |",
+                    f"| {_signed(m['bias_down_steady'])} | {_signed(m['bias_switch'])} "
+                    f"| {_signed(m['bias_up'])} | {m['over_step_v']:.3f} "
+                    f"| {m['over_step_bias']:+.3f} | {_signed(m['over_step_bias_switch'])} |",
                     flush=True,
                 )
 

@@ -75,6 +75,7 @@ def test_probe_runs_through_on_a_tiny_walk_run(tmp_path, monkeypatch, capsys):
     assert [r.split("|")[1:4] for r in rows] == [
         [f" {mode} ", " 0 ", f" {seq} "] for mode in ("sampled", "mean") for seq in (1, 2)
     ]
-    for r in rows:  # est. v, true v and bias are numbers (empty splits may print nan)
+    for r in rows:  # est. v, true v and bias are numbers; an empty split prints "—"
         est_v, true_v, bias = (float(x) for x in r.split("|")[4:7])
-        assert np.isfinite([est_v, true_v, bias]).all()
+        assert np.isfinite([est_v, true_v, bias]).all() and "nan" not in r
+    assert probe._signed(float("nan")) == "—" and probe._signed(0.0126) == "+0.013"
