@@ -272,3 +272,21 @@ def test_a_run_off_its_experiments_defaults_is_tagged_with_the_fields(tmp_path):
     assert "| b | stand_upright | 60 | 25, 25 |" in text
     assert "| a | daisy4 | stand_upright | `agent.obs_16bit=True` | 2 | 60 |" in text  # Runs
     assert "| b | daisy4 | stand_upright | — | 2 | 60 |" in text
+
+
+def test_runs_that_share_a_folder_name_get_their_own_labels_and_plots(tmp_path):
+    """walk/seed1 and turn/seed1: each keeps its own curves and rows (named walk_seed1 and
+    turn_seed1); a run with a unique folder name keeps it."""
+    (tmp_path / "walk").mkdir()
+    (tmp_path / "turn").mkdir()
+    a = _fake_run(tmp_path / "walk", "seed1", "daisy4", "walk_forward")
+    b = _fake_run(tmp_path / "turn", "seed1", "daisy4", "turn_left", reach_at=40)
+    c = _fake_run(tmp_path, "other", "daisy4", "stand_upright")
+    text = report.make_report([a, b, c], tmp_path / "rep" / "report.md")
+    assert "| walk_seed1 | daisy4 | walk_forward |" in text
+    assert "| turn_seed1 | daisy4 | turn_left |" in text
+    assert "| other | daisy4 | stand_upright |" in text
+    pngs = sorted(p.name for p in (tmp_path / "rep").glob("*.png"))
+    assert "daisy4_single_task_walk_forward_walk_seed1.png" in pngs
+    assert "daisy4_single_task_turn_left_turn_seed1.png" in pngs
+    assert "daisy4_single_task_stand_upright_other.png" in pngs

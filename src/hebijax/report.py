@@ -33,6 +33,11 @@ class Run:
     results: dict
     episodes: list[dict]
     branch: dict | None = None  # branch.json of a `hebijax.train --branch_from` run
+    label: str | None = None  # the run's name in tables and plot files; None: the folder's name
+
+    @property
+    def name(self) -> str:
+        return self.label or self.path.name
 
     @property
     def creature(self) -> str:
@@ -323,7 +328,7 @@ def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
         fig.tight_layout()
-        path = out_dir / f"{run.creature}_{run.family}_{task}_{run.path.name}.png"
+        path = out_dir / f"{run.creature}_{run.family}_{task}_{run.name}.png"
         fig.savefig(path, dpi=90)
         plt.close(fig)
         written.append(path)
@@ -406,7 +411,7 @@ def table_failures(runs: Sequence[Run]) -> str:
                 first, last = b["episodes"]
                 means = f"{b['metric']:.3f} | {b['return']:.1f}"
                 lines.append(
-                    f"| {r.path.name} | {name} | {first}-{last} | {total} | {means} | {counts} |"
+                    f"| {r.name} | {name} | {first}-{last} | {total} | {means} | {counts} |"
                 )
                 n += 1
     return "\n".join(lines) + "\n" if n else ""
@@ -441,7 +446,7 @@ def table_seeds(runs: Sequence[Run]) -> str:
             count = sum(e is not None for e in reached)
             episodes = r.results["aggregate"]["num_episodes"]
             lines.append(
-                f"| {r.path.name} | {name} | {episodes} | {thresholds} | {count} of "
+                f"| {r.name} | {name} | {episodes} | {thresholds} | {count} of "
                 f"{len(reached)} | {rates} |"
             )
     return "\n".join(lines) + "\n" if len(lines) > 4 else ""
@@ -498,7 +503,7 @@ def table_branches(runs: Sequence[Run], window: int = 20) -> str:
                 ma, ra, pa, na = _window_means(a, lo, hi)
                 mb, rb, pb, nb = _window_means(b, lo, hi)
                 lines.append(
-                    f"| {r.path.name} ({changed}) | {src.path.name} | {name} | {lo + 1}-{hi} "
+                    f"| {r.name} ({changed}) | {src.name} | {name} | {lo + 1}-{hi} "
                     f"| {ma:.3f} / {mb:.3f} | {ra:.1f} / {rb:.1f} | {pa}/{na} / {pb}/{nb} |"
                 )
                 n += 1
@@ -578,7 +583,7 @@ def plot_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None:
     if len(panels[0][1]) <= 12:
         axes_list[0].legend(fontsize=6, ncol=4)
     fig.tight_layout()
-    path = out_dir / f"{run.creature}_{run.family}_diagnostics_{run.path.name}.png"
+    path = out_dir / f"{run.creature}_{run.family}_diagnostics_{run.name}.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -629,14 +634,27 @@ def plot_env_diagnostics(run: Run, out_dir: pathlib.Path) -> pathlib.Path | None
     if len(panels[0][1]) <= 12:
         axes[0, 0].legend(fontsize=6, ncol=4)
     fig.tight_layout()
-    path = out_dir / f"{run.creature}_{run.family}_robot_{run.path.name}.png"
+    path = out_dir / f"{run.creature}_{run.family}_robot_{run.name}.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
 
 
+def unique_labels(runs: Sequence[Run]) -> list[Run]:
+    """`runs` with a label wherever two share a folder name (e.g. cpu_walk/seed1 and
+    cpu_turn/seed1 become cpu_walk_seed1 and cpu_turn_seed1), so that neither's plots overwrite
+    the other's and the tables tell them apart."""
+    names = [r.path.name for r in runs]
+    return [
+        dataclasses.replace(r, label=f"{r.path.parent.name}_{r.path.name}")
+        if names.count(r.path.name) > 1
+        else r
+        for r in runs
+    ]
+
+
 def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
-    runs = [load_run(pathlib.Path(d)) for d in run_dirs]
+    runs = unique_labels([load_run(pathlib.Path(d)) for d in run_dirs])
     out.parent.mkdir(parents=True, exist_ok=True)
     sections = [table1(runs), table_multi(runs), table_reach(runs), table_terrain(runs)]
     sections += [table_seeds(runs), table_failures(runs), table_branches(runs)]
@@ -660,10 +678,10 @@ def make_report(run_dirs: Sequence[pathlib.Path], out: pathlib.Path) -> str:
         tasks = ",".join(r.tasks) + (f" (arms: {', '.join(arms)})" if arms else "")
         settings = ", ".join(f"`{t}`" for t in setting_tags(r)) or "—"
         text.append(
-            f"| {r.path.name} | {r.creature} | {tasks} | {settings} | {agg['num_seeds']} "
+            f"| {r.name} | {r.creature} | {tasks} | {settings} | {agg['num_seeds']} "
             f"| {agg['num_episodes']} |"
         )
-    branches = [f"- {r.path.name}: {branch_note(r)}" for r in runs if r.branch is not None]
+    branches = [f"- {r.name}: {branch_note(r)}" for r in runs if r.branch is not None]
     text += ["", *branches] if branches else []
     text += ["", "## Learning curves", ""]
     for r in runs:
