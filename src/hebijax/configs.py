@@ -119,6 +119,14 @@ def task_names(cfg) -> tuple[str, ...]:
     return tuple(t.strip() for t in cfg.tasks.split(",") if t.strip())
 
 
+def flat(tree: dict, prefix: str = "") -> dict:
+    """A nested dict as {"dotted.field": leaf value}, e.g. {"agent.obs_16bit": False}."""
+    out = {}
+    for k, v in tree.items():
+        out |= flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
+    return out
+
+
 def with_defaults(saved: dict, defaults: dict) -> dict:
     """`saved` with every key it lacks taken from `defaults`, recursively (saved values win)."""
     merged = dict(saved)

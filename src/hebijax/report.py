@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import gzip
 import json
 import pathlib
@@ -133,11 +134,13 @@ _UNTAGGED_FIELDS = frozenset(
 _EXPERIMENTS = pathlib.Path(__file__).resolve().parents[2] / "experiments"
 
 
-def _flat(tree: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in tree.items():
-        out |= _flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
-    return out
+@functools.cache
+def _single_task_default(creature: str, tasks: str) -> dict:
+    """What experiments/single_task.py gives `creature` and the `+`-joined `tasks`, as a dict."""
+    from hebijax.config import load_experiment
+
+    spec = f"{_EXPERIMENTS / 'single_task.py'}:{creature},{tasks}"
+    return json.loads(load_experiment(spec).to_json_best_effort())
 
 
 def setting_tags(run: Run) -> tuple[str, ...]:
@@ -149,13 +152,9 @@ def setting_tags(run: Run) -> tuple[str, ...]:
     if run.family != "single_task" or not spec_file.exists():
         return ()
     from hebijax import configs
-    from hebijax.config import load_experiment
 
-    tasks = "+".join(run.tasks)
-    default = json.loads(
-        load_experiment(f"{spec_file}:{run.creature},{tasks}").to_json_best_effort()
-    )
-    ours, theirs = _flat(configs.with_defaults(run.config, default)), _flat(default)
+    default = _single_task_default(run.creature, "+".join(run.tasks))
+    ours, theirs = configs.flat(configs.with_defaults(run.config, default)), configs.flat(default)
     return tuple(
         f"{k}={ours.get(k)!r}"
         for k in sorted(set(ours) | set(theirs))

@@ -342,16 +342,9 @@ def parse_branch(value: str) -> tuple[pathlib.Path, int | None]:
     return pathlib.Path(directory), int(chunk)
 
 
-def _flat(tree: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in tree.items():
-        out |= _flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v}
-    return out
-
-
 def config_changes(old: dict, new: dict) -> dict[str, dict]:
     """{dotted field: {"from": old value, "to": new value}} for every field that differs."""
-    a, b = _flat(old), _flat(new)
+    a, b = configs.flat(old), configs.flat(new)
     return {
         k: {"from": a.get(k), "to": b.get(k)}
         for k in sorted(set(a) | set(b))
