@@ -290,3 +290,20 @@ def test_runs_that_share_a_folder_name_get_their_own_labels_and_plots(tmp_path):
     assert "daisy4_single_task_walk_forward_walk_seed1.png" in pngs
     assert "daisy4_single_task_turn_left_turn_seed1.png" in pngs
     assert "daisy4_single_task_stand_upright_other.png" in pngs
+
+
+def test_without_out_the_report_goes_beside_the_runs_not_into_the_working_dir(
+    tmp_path, monkeypatch
+):
+    (tmp_path / "results").mkdir()
+    a = _fake_run(tmp_path / "results", "a", "daisy4", "stand_upright", reach_at=30)
+    b = _fake_run(tmp_path / "results", "b", "daisy4", "stand_upright", reach_at=30)
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    assert report.main([str(a)]) == 0
+    assert (a / "report.md").exists()
+    assert report.main([str(a), str(b)]) == 0
+    assert (tmp_path / "results" / "report.md").exists()
+    assert list(cwd.iterdir()) == []
+    assert report.default_out([a]) == a / "report.md"

@@ -1,6 +1,8 @@
 """Paper-style result tables with the paper's numbers side by side, and learning-curve plots.
 
-    python -m hebijax.report RUN_DIR [RUN_DIR ...] --out report.md
+    python -m hebijax.report RUN_DIR [RUN_DIR ...] [--out report.md]
+
+Without --out the report goes into RUN_DIR (one run) or into the folder that holds all the runs.
 
 Each RUN_DIR is a ``hebijax.train`` workdir holding ``config.json``, ``results.json`` and
 ``episodes.jsonl``. Tables follow the paper: Table 1 (single task), the multi-task totals,
@@ -18,6 +20,7 @@ import dataclasses
 import functools
 import gzip
 import json
+import os
 import pathlib
 import sys
 from collections.abc import Sequence
@@ -709,15 +712,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m hebijax.report", description=__doc__.split("\n")[0]
     )
     parser.add_argument("run_dirs", nargs="+", type=pathlib.Path)
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("report.md"))
+    parser.add_argument(
+        "--out",
+        type=pathlib.Path,
+        default=None,
+        help="report file; default: report.md in the run's folder, or in the folder that holds "
+        "all the runs given (their plots go beside it)",
+    )
     args = parser.parse_args(argv)
+    out = args.out or default_out(args.run_dirs)
     try:
-        make_report(args.run_dirs, args.out)
+        make_report(args.run_dirs, out)
     except (FileNotFoundError, KeyError, json.JSONDecodeError) as err:
         print(f"hebijax.report: {err}", file=sys.stderr)
         return 2
-    print(f"wrote {args.out} and its plots in {args.out.parent}")
+    print(f"wrote {out} and its plots in {out.parent}")
     return 0
+
+
+def default_out(run_dirs: Sequence[pathlib.Path]) -> pathlib.Path:
+    """Where a report goes without --out: into the one run's folder, or into the deepest folder
+    that holds every run given (never the working directory, unless the runs share no other)."""
+    if len(run_dirs) == 1:
+        return run_dirs[0] / "report.md"
+    common = os.path.commonpath([p.resolve() for p in run_dirs])
+    return pathlib.Path(common) / "report.md"
 
 
 if __name__ == "__main__":
