@@ -13,7 +13,6 @@ cp benchmarks/RESULTS.md /tmp/RESULTS.before
 {
   $PY benchmarks/physics.py --creatures $C --batch $E --steps 40 --reps 3 --skip-raw --mjc-steps 2000
   MS=$($PY - <<PYEOF
-import re
 rows = [l for l in open("benchmarks/RESULTS.md") if l.startswith("| $C | env (hebijax.env.step) | $E |")]
 print(round(1000 * float(rows[-1].split("|")[-2]) / 40, 3))
 PYEOF

@@ -1,6 +1,6 @@
 # usage: bash benchmarks/gpu_solver_tolerance.sh [LANES] [CREATURE]  (device machine; carry [".whl"])
 # The env step with MJX's Newton solver allowed to stop early: the shipped tolerance (1e-8, which
-# float32 never meets, so every physics step runs all opt.iterations = 4 iterations) against
+# MJX in float32 evidently rarely meets, so its physics steps run up to opt.iterations = 4) against
 # tolerance 1e-6 and 1e-4, in one call (physics.py rows; ~200 s). Defaults: LANES 15,105,
 # CREATURE daisy4. Brings back $OUT/tolerance.log and the RESULTS.md sections it appended
 # ($OUT/RESULTS_tolerance.md). Predictions: NOTES.md ("The solver's tolerance", session 29).

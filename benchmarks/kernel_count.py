@@ -44,7 +44,6 @@ FREE = {
 }
 _HEADER = re.compile(r"^(ENTRY\s+)?%?([\w.\-]+)\s.*\{\s*$")
 _NAME = re.compile(r"^\s*(?:ROOT\s+)?%?([\w.\-]+)\s*=\s*(.*)$")
-_CALLS = re.compile(r"calls=%?([\w.\-]+)")
 _COND = re.compile(r"condition=%?([\w.\-]+)")
 _BODY = re.compile(r"body=%?([\w.\-]+)")
 _TO_APPLY = re.compile(r"to_apply=%?([\w.\-]+)")
@@ -106,7 +105,7 @@ def parse_hlo(text: str) -> tuple[dict[str, list[Instruction]], str]:
 @dataclasses.dataclass
 class Count:
     kernels: float = 0.0  # kernels per call of the entry, loops at their trip counts
-    unknown_loops: int = 0  # while loops executed per call whose trip count XLA does not know
+    unknown_loops: float = 0.0  # while loops executed per call whose trip count XLA does not know
     predicate_reads: float = 0.0  # condition evaluations of those loops (host reads on a GPU)
     by_opcode: dict[str, float] = dataclasses.field(default_factory=dict)
 
