@@ -296,6 +296,22 @@ def test_preact_guard_revives_dead_means_in_the_update():
     assert np.all(moved[1.0] < 0)
 
 
+def test_smoothness_weight_reaches_the_update_and_chatter_is_reported():
+    """The per-lane smoothness weight sits in the state and > 0 changes the policy's update; the
+    chatter diagnostic (mean |mu_{t+1} - mu_t| over the replayed segments, measured before the
+    step) is the same for both weights."""
+    env = _synthetic_env()
+    out = {}
+    for weight in (0.0, 10.0):
+        cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_smooth_weight=weight)
+        parts, state = _filled_lane(cfg, env)
+        assert float(state.smooth_weight) == weight
+        s1, m1 = jax.jit(lambda s, parts=parts: agent.learner_update(parts, s))(state)
+        out[weight] = (np.asarray(s1.policy["heads"]["out"]["w"]), float(m1["mean_action_change"]))
+    assert out[0.0][1] == out[10.0][1] and 0.0 < out[0.0][1] < 2.0
+    assert not np.array_equal(out[0.0][0], out[10.0][0])
+
+
 @pytest.mark.parametrize(
     "field, value",
     [
@@ -311,6 +327,7 @@ def test_preact_guard_revives_dead_means_in_the_update():
         ("critic_torso", ()),
         ("policy_delay_steps", -1),
         ("policy_preact_limit", 0.0),
+        ("policy_smooth_weight", -0.5),
     ],
 )
 def test_config_errors_name_field_and_value(field, value):

@@ -279,3 +279,52 @@ def test_preact_guard_revives_a_dead_head():
     np.testing.assert_allclose(grad(0.5)["z"][:, 0], 0.5 * 2 * 17 / (K * 2), rtol=1e-5)
     _, aux = losses.policy_loss(p, {}, nets, obs, key, 0.0)
     np.testing.assert_allclose(aux["frac_tanh_dead"], 0.5)  # one of each head's two outputs
+
+
+def test_temporal_smoothness_hand():
+    # mean [L=3, K=1, A=2]: steps (-1, 0) -> (1, 0.5) -> (1, 0.5); squared changes 4, 0.25, 0, 0
+    mean = jnp.array([[[-1.0, 0.0]], [[1.0, 0.5]], [[1.0, 0.5]]])
+    np.testing.assert_allclose(losses.temporal_smoothness(mean), 4.25 / 4)
+    # a held action costs nothing; time is axis -3, so a leading batch axis averages over it
+    np.testing.assert_allclose(losses.temporal_smoothness(jnp.ones((2, 5, K, 3))), 0.0)
+
+
+def _gain_nets(std=0.5):
+    """mean_k = tanh(p["w"][k] * obs[..., 0]) (A = 1), fixed std; critic Q = 0."""
+
+    def apply(p, obs):
+        mean = jnp.tanh(p["w"][:, None] * obs[..., None, :1])  # [..., K, 1]
+        return mean, jnp.full_like(mean, std)
+
+    zero_q = lambda q, obs, a: jnp.zeros(a.shape[:-1])  # [..., K]
+    return Networks(lambda k: {}, apply, lambda k: {}, zero_q, zero_q, None)
+
+
+def test_policy_loss_smoothness_hand_and_chatter_report():
+    # obs [B=1, L=3, 1] = (0, 1, -1) and gain w = 10 on every head: the means are
+    # (0, t, -t) with t = tanh(10) ~ 1, changes t and 2t: smoothness (t^2 + 4 t^2) / 2, mean
+    # |change| 1.5 t; the entropy term is the same with or without the weight
+    nets, p = _gain_nets(), {"w": jnp.full((K,), 10.0)}
+    obs, key, t = jnp.array([[[0.0], [1.0], [-1.0]]]), jax.random.key(0), np.tanh(10.0)
+    base, aux = losses.policy_loss(p, {}, nets, obs, key, 0.0, consecutive=True)
+    smooth, _ = losses.policy_loss(p, {}, nets, obs, key, 0.0, smooth_weight=0.2, consecutive=True)
+    np.testing.assert_allclose(smooth - base, 0.2 * 5 * t**2 / 2, rtol=1e-5)
+    np.testing.assert_allclose(aux["mean_action_change"], 1.5 * t, rtol=1e-5)
+    # without a time axis nothing is added or reported, whatever the weight
+    flat, aux_flat = losses.policy_loss(p, {}, nets, obs[0], key, 0.0, smooth_weight=0.2)
+    np.testing.assert_allclose(aux_flat["mean_action_change"], 0.0)
+    np.testing.assert_allclose(flat, losses.policy_loss(p, {}, nets, obs[0], key, 0.0)[0])
+
+
+def test_smoothness_gradient_lowers_the_gain():
+    # d/dw of 0.2 * mean((tanh(w x_{t+1}) - tanh(w x_t))^2) at w = 0.5, x = (0, 1, -1): by hand
+    # 0.2 * [2 s (1 - s^2) + 2 (2 s) (2 (1 - s^2))] / 2 per head (s = tanh 0.5), over K heads
+    nets, w = _gain_nets(), 0.5
+    obs, key, s = jnp.array([[[0.0], [1.0], [-1.0]]]), jax.random.key(0), np.tanh(0.5)
+    loss = lambda p, sw: losses.policy_loss(
+        p, {}, nets, obs, key, 0.0, smooth_weight=sw, consecutive=True
+    )[0]
+    g = lambda sw: jax.grad(loss)({"w": jnp.full((K,), w)}, sw)["w"]
+    expected = 0.2 * (2 * s * (1 - s**2) + 8 * s * (1 - s**2)) / 2 / K
+    np.testing.assert_allclose(g(0.2) - g(0.0), expected, rtol=1e-4)
+    assert np.all(g(0.2) - g(0.0) > 0)  # gradient descent lowers the gain

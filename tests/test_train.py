@@ -635,18 +635,20 @@ def test_arms_parse_to_per_lane_rows():
     cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
     cfg.arms = (
         f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
-        "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5"
+        "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5;"
+        "smooth:policy_smooth_weight=0.5"
     )
     arms = configs.validate(cfg)["arms"]
     from hebijax.sacx.agent import kl_init_row
 
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
     assert rows == {
-        "base": [0, 0, 0, 0, 0, 3],
-        "tr": [1, 1, 1, 0.5, 0, 3],
-        "half": [0.5, 0, 0, 0, 0, 3],
-        "guard": [0, 0, 0, 0, 2, 3],
-        "guard5": [0, 0, 0, 0, 1, 5],
+        "base": [0, 0, 0, 0, 0, 3, 0],
+        "tr": [1, 1, 1, 0.5, 0, 3, 0],
+        "half": [0.5, 0, 0, 0, 0, 3, 0],
+        "guard": [0, 0, 0, 0, 2, 3, 0],
+        "guard5": [0, 0, 0, 0, 1, 5, 0],
+        "smooth": [0, 0, 0, 0, 0, 3, 0.5],
     }
 
 

@@ -521,6 +521,7 @@ DIAGNOSTIC_PANELS = (
     "mean_trace",
     "policy_grad_norm",
     "kl_mean_to_target",
+    "mean_action_change",
 )
 # Panels drawn on a log axis: a frozen policy shows as a fall by orders of magnitude (Finding 9;
 # exact zeros are left out of the line).

@@ -61,6 +61,7 @@ PER_LANE_FIELDS = (
     "policy_kl_std_epsilon",
     "policy_preact_weight",
     "policy_preact_limit",
+    "policy_smooth_weight",
 )
 # Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
 LANE_ROW = len(PER_LANE_FIELDS)
@@ -93,6 +94,10 @@ class AgentConfig:
     # The limit: 3 (tanh 0.995, tanh' 0.0099) by default; float32 tanh' is exactly 0 from ~8.
     policy_preact_weight: float = 0.0
     policy_preact_limit: float = losses.PREACT_LIMIT
+    # Temporal smoothness (Finding 11; losses.temporal_smoothness, the temporal term of CAPS,
+    # Mysore et al. 2021, squared): weight of mean((mu_{t+1} - mu_t)^2) over each replayed
+    # segment's consecutive states, every intention and action. 0 is the seed.
+    policy_smooth_weight: float = 0.0
     # Critic warm-up: the first `policy_delay_steps` learner steps update the critic only (the
     # policy and its Adam state stay as initialised, so Adam's bias correction starts afresh at
     # the first policy step). 0 is the seed's joint start (Finding 6 probes a delay).
@@ -141,7 +146,8 @@ class AgentConfig:
         for name in ["learner_steps_per_env_step", "learning_rate"]:
             _require(self, name, getattr(self, name) > 0, "> 0")
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
-        for name in ["policy_kl_mean_weight", "policy_kl_std_weight", "policy_preact_weight"]:
+        weights = ["policy_kl_mean_weight", "policy_kl_std_weight", "policy_preact_weight"]
+        for name in weights + ["policy_smooth_weight"]:
             _require(self, name, getattr(self, name) >= 0, ">= 0")
         _require(self, "policy_preact_limit", self.policy_preact_limit > 0, "> 0")
         for part in ["mean", "std"]:
@@ -267,6 +273,7 @@ class TrainState:
     # anywhere restores from `Checkpointer.restore(fill=...)`; but checkpoints written before
     # session 23 name them by flat index, and only fields appended here keep those readable.
     preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
+    smooth_weight: jax.Array  # [] float32, weight of the temporal smoothness term (0: off)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -337,11 +344,12 @@ def _key(data: jax.Array) -> jax.Array:
 def kl_init_row(config: AgentConfig) -> np.ndarray:
     """[LANE_ROW] float32 per-lane settings: the trust region's (mean, std) start weights, its
     (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight and
-    limit; the `kl_init` row of a lane that uses `config` (PER_LANE_FIELDS order)."""
+    limit, then the smoothness weight; the `kl_init` row of a lane that uses `config`
+    (PER_LANE_FIELDS order)."""
     c = config
     eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
     guard = [c.policy_preact_weight, c.policy_preact_limit]
-    row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, *guard]
+    row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, *guard, c.policy_smooth_weight]
     return np.asarray(row, np.float32)
 
 
@@ -386,6 +394,7 @@ def _init_lane(
         kl_epsilon=kl_init[2:4].astype(jnp.float32),
         preact_weight=kl_init[4].astype(jnp.float32),
         preact_limit=kl_init[5].astype(jnp.float32),
+        smooth_weight=kl_init[6].astype(jnp.float32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
@@ -557,6 +566,8 @@ def update_gradients(parts: Parts, st: TrainState, seg: rb.Segment, k_v, k_pi):
         kl_std_weight=st.kl_weight[1],
         preact_weight=st.preact_weight,
         preact_limit=st.preact_limit,
+        smooth_weight=st.smooth_weight,
+        consecutive=True,
     )
     return (grad_q, grad_pi), (loss_q, loss_pi), (aux_g, aux_q, aux_pi)
 
@@ -617,6 +628,7 @@ def _learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str,
         "frac_tanh_dead": aux_pi["frac_tanh_dead"],
         "kl_mean_to_target": aux_pi["kl_mean_to_target"],
         "kl_std_to_target": aux_pi["kl_std_to_target"],
+        "mean_action_change": aux_pi["mean_action_change"],
         "kl_mean_weight": used_kl_weight[0],  # the weights this update's loss used
         "kl_std_weight": used_kl_weight[1],
         "policy_grad_norm": optax.tree.norm(grad_pi),
@@ -636,6 +648,7 @@ LEARNER_DIAGNOSTICS = (
     "frac_tanh_dead",
     "kl_mean_to_target",
     "kl_std_to_target",
+    "mean_action_change",
     "kl_mean_weight",
     "kl_std_weight",
     "policy_grad_norm",
@@ -680,7 +693,7 @@ def make_train_chunk(
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
     `step_in_episode [E, N]`, `episode [E, N]`, `info` (dict of [E, N]); and `learner`, a dict of
     [E] scalars: the `LEARNER_DIAGNOSTICS` diagnostics (critic_loss, policy_loss, mean_q, mean_std,
-    mean_trace, frac_mean_saturated, frac_tanh_dead, kl_mean/std_to_target,
+    mean_trace, frac_mean_saturated, frac_tanh_dead, kl_mean/std_to_target, mean_action_change,
     policy/critic_grad_norm; means over this chunk's updates, 0 if none), updates (this chunk),
     learner_steps, env_steps, learner_steps_per_env_step (setting).
     """

@@ -93,6 +93,13 @@ def preact_penalty(z: jax.Array, limit: float = PREACT_LIMIT) -> jax.Array:
     return jnp.mean(jnp.square(jax.nn.relu(jnp.abs(z) - limit)))
 
 
+def temporal_smoothness(mean: jax.Array) -> jax.Array:
+    """mean((mu_{t+1} - mu_t)^2) over consecutive states: mean [..., L, K, A] (L >= 2, time on
+    axis -3) -> []. A mean action that flips from -1 to +1 between two control steps adds 4 for
+    that entry; a policy that holds its action adds 0 (Finding 11's chatter)."""
+    return jnp.mean(jnp.square(jnp.diff(mean, axis=-3)))
+
+
 def frac_tanh_dead(z: jax.Array) -> jax.Array:
     """Share of entries whose float32 tanh is exactly +-1 (tanh's gradient exactly 0 there)."""
     return jnp.mean((jnp.abs(jnp.tanh(z)) >= 1.0).astype(jnp.float32))
@@ -121,8 +128,14 @@ def policy_loss(
     kl_std_weight: float = 0.0,
     preact_weight: float = 0.0,
     preact_limit: float = PREACT_LIMIT,
+    smooth_weight: float = 0.0,
+    consecutive: bool = False,
 ) -> tuple[jax.Array, dict[str, jax.Array]]:
     """SVG(0) loss -(Q - alpha log pi) for every intention on obs [..., O]; critic frozen.
+
+    consecutive=True says obs is [..., L, O] with L >= 2 consecutive states of one episode (a
+    replay segment): then aux also reports the mean |mu_{t+1} - mu_t| (`mean_action_change`,
+    the policy's chatter) and smooth_weight > 0 adds smooth_weight * temporal_smoothness(mu).
 
     With a target policy pi' and weights > 0, adds the trust region
     kl_mean_weight * KL_mean(pi' || pi) + kl_std_weight * KL_std(pi' || pi) (MPO's decoupled
@@ -148,6 +161,10 @@ def policy_loss(
         loss = loss + kl_mean_weight * kl_mean + kl_std_weight * kl_std
     if z.size:
         loss = loss + preact_weight * preact_penalty(z, preact_limit)
+    change = jnp.zeros(())
+    if consecutive:
+        loss = loss + smooth_weight * temporal_smoothness(mean)
+        change = jnp.mean(jnp.abs(jnp.diff(jax.lax.stop_gradient(mean), axis=-3)))
     saturated = jnp.mean((jnp.abs(mean) > SATURATED_MEAN).astype(mean.dtype))
     return loss, {
         "frac_tanh_dead": frac_tanh_dead(z) if z.size else jnp.zeros(()),
@@ -156,6 +173,7 @@ def policy_loss(
         "frac_mean_saturated": saturated,
         "kl_mean_to_target": kl_mean,
         "kl_std_to_target": kl_std,
+        "mean_action_change": change,
     }
 
 
