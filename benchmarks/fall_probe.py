@@ -6,7 +6,10 @@ maps them. This rolls out K lanes of that noise for T seconds from reset (vmappe
 scan) and reports the share of lanes whose torso tilt ever exceeded 1.0 rad (fallen: on its side
 or back), the median time of that first excess, and the mean StandUpright-style uprightness
 |roll|, |pitch| over the run. A creature that falls in most lanes gives the learner almost no
-standing data in its first episodes.
+standing data in its first episodes. The last column is the torso's mean horizontal speed (from
+its position, step to step), the measure the StandUpright criterion bounds at 0.05 m/s: with
+--std 0.3 (the policy's floor) it says whether the plainest stand policy, mean 0 at the
+default pose, would pass (Finding 11).
 
 Usage:
     python benchmarks/fall_probe.py dog daisy4 --lanes 8 --seconds 10
@@ -39,6 +42,13 @@ def summarise(tilt: np.ndarray, control_dt: float) -> dict:
     }
 
 
+def mean_speed(xy: np.ndarray, control_dt: float) -> float:
+    """xy [K, T, 2] torso positions (m), one row per lane -> mean |v_xy| (m/s) over lanes and
+    steps, by finite differences."""
+    step = np.linalg.norm(np.diff(xy, axis=1), axis=-1)  # [K, T-1] m per step
+    return float(step.mean() / control_dt)
+
+
 def held_noise_index(steps: int, hold_steps: int) -> np.ndarray:
     """[T] index of the noise draw used at each control step: a new draw every hold_steps."""
     return np.arange(steps) // max(1, hold_steps)
@@ -66,7 +76,8 @@ def rollout_tilts(
     hold_s: float = 0.025,
     kinds: tuple[str, ...] = (),
     ranges: dict | None = None,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
+    """(tilt [K, T] rad, torso xy [K, T, 2] m) of K lanes of held noise from reset."""
     import jax
     import jax.numpy as jnp
 
@@ -99,7 +110,8 @@ def rollout_tilts(
 
     keys = jax.random.split(jax.random.key(seed), lanes)
     root_qpos = np.asarray(jax.jit(jax.vmap(lane))(keys))  # [K, T, 7]
-    return torso_tilt(root_qpos.reshape(-1, 7)).reshape(lanes, steps)  # [K, T]
+    tilt = torso_tilt(root_qpos.reshape(-1, 7)).reshape(lanes, steps)  # [K, T]
+    return tilt, root_qpos[..., :2]
 
 
 def main(argv=None) -> None:
@@ -127,10 +139,10 @@ def main(argv=None) -> None:
     kinds = tuple(k.strip() for k in args.joints.split(",") if k.strip())
     ranges = parse_ranges(args.range, "--range")
     head = "| creature | joints | lanes | seconds | noise std | hold s | fallen (tilt > 1 rad) |"
-    print(head + " median fall s | mean tilt rad |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(head + " median fall s | mean tilt rad | mean abs v_xy m/s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name in args.creatures:
-        tilt = rollout_tilts(
+        tilt, xy = rollout_tilts(
             name, args.lanes, args.seconds, args.std, args.seed, args.hold, kinds, ranges
         )
         r = summarise(tilt, 0.025)
@@ -138,7 +150,8 @@ def main(argv=None) -> None:
             f"| {name}{range_label(ranges)} | "
             f"{args.joints or 'all'} | {args.lanes} | {args.seconds:g} | "
             f"{args.std:g} | {args.hold:g} | "
-            f"{r['fallen']:.2f} | {r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} |",
+            f"{r['fallen']:.2f} | {r['median_fall_s']:.2f} | {r['mean_tilt']:.3f} | "
+            f"{mean_speed(xy, 0.025):.4f} |",
             flush=True,
         )
 

@@ -87,3 +87,12 @@ def test_with_action_range_straighten_fold_follows_each_joints_sign():
             assert (lo, hi) == ((-0.2, 0.5) if d > 0 else (-0.5, 0.2)), (n, d)
     signs = {n: d > 0 for n, d in zip(dog.spec.joint_names, dog.spec.default_pose, strict=True)}
     assert signs["lf_knee"] != signs["lb_knee"]  # both kinds of sign are exercised
+
+
+def test_mean_speed_by_finite_differences():
+    # lane 0 moves 1 mm then 2 mm along x per 25 ms step (0.04, 0.08 m/s); lane 1 moves 3-4-5:
+    # 5 mm in one step (0.2 m/s), then stands (0) -> mean (0.04 + 0.08 + 0.2 + 0) / 4
+    xy = np.array(
+        [[[0.0, 0.0], [0.001, 0.0], [0.003, 0.0]], [[0.0, 0.0], [0.003, 0.004], [0.003, 0.004]]]
+    )
+    assert np.isclose(probe.mean_speed(xy, 0.025), (0.04 + 0.08 + 0.2 + 0.0) / 4)
