@@ -38,32 +38,29 @@ def chatter_stats(mu: np.ndarray, vx: np.ndarray, vy: np.ndarray, steps_per_s: f
 
 
 def episode_fn(exp, task: str, lane: int, sample: bool):
-    """Jitted fn(params, key) -> (mu [T, A], vx [T], vy [T], reward [T]) for one episode."""
+    """fn(params, key) -> (mu [T, A] the mean action of each step's observation, vx [T], vy [T],
+    reward [T]) for one episode of lane `lane`'s policy."""
     import jax
 
     from hebijax import render
     from hebijax.sacx import agent
 
     k = exp.lane_tasks(lane).index(task)
-    channel = exp.task_names.index(task)
     nets = agent.build(exp.agent_config, exp.env_fns).nets
+    record = lambda obs, s, reward, info: (
+        obs,
+        info["privileged/vx"],
+        info["privileged/vy"],
+        reward,
+    )
+    fn = render.policy_rollout_fn(exp, task, exp.env_fns.episode_steps, lane, sample, record)
+    mean_of = jax.jit(lambda params, obs: nets.policy_apply(params, obs)[0][:, k])  # [T, A]
 
     def run(params, key):
-        reset_key, noise_key = jax.random.split(key)
-        env_state, obs = exp.env_fns.reset(reset_key)
+        (obs, vx, vy, reward), _ = fn(params, key)
+        return mean_of(params, obs), vx, vy, reward
 
-        def body(carry, step_key):
-            env_state, obs = carry
-            action = render.lane_action(nets, params, obs, k, step_key, sample)  # [A]
-            mu = nets.policy_apply(params, obs)[0][k]  # [A]
-            env_state, obs, rewards, info = exp.env_fns.step(env_state, action)
-            out = (mu, info["privileged/vx"], info["privileged/vy"], rewards[channel])
-            return (env_state, obs), out
-
-        keys = jax.random.split(noise_key, exp.env_fns.episode_steps)
-        return jax.lax.scan(body, (env_state, obs), keys)[1]
-
-    return jax.jit(run)
+    return run
 
 
 HEAD = (

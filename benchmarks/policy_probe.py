@@ -38,32 +38,15 @@ def episode_fn(exp, task: str, lane: int, sample: bool):
     """Jitted fn(policy params, key) -> (privileged info {name: [T]}, reward [T] of `task`,
     reward terms {name: [T]} of `rewards.reward_terms`) for one episode
     (`env_fns.episode_steps` control steps) from `env_fns.reset`."""
-    import jax
-
     from hebijax import render
-    from hebijax.sacx import agent
 
-    k = exp.lane_tasks(lane).index(task)  # intention
-    channel = exp.task_names.index(task)  # env reward channel
-    nets = agent.build(exp.agent_config, exp.env_fns).nets
-    steps = exp.env_fns.episode_steps
+    def record(obs, env_state, reward, info):
+        privileged = {n[len("privileged/") :]: v for n, v in info.items() if "privileged/" in n}
+        terms = {n[len("reward/") :]: v for n, v in info.items() if n.startswith("reward/")}
+        return privileged, reward, terms
 
-    def run(params, key):
-        reset_key, noise_key = jax.random.split(key)
-        env_state, obs = exp.env_fns.reset(reset_key)
-
-        def body(carry, step_key):
-            env_state, obs = carry
-            action = render.lane_action(nets, params, obs, k, step_key, sample)  # [A]
-            env_state, obs, rewards, info = exp.env_fns.step(env_state, action)
-            privileged = {n[len("privileged/") :]: v for n, v in info.items() if "privileged/" in n}
-            terms = {n[len("reward/") :]: v for n, v in info.items() if n.startswith("reward/")}
-            return (env_state, obs), (privileged, rewards[channel], terms)
-
-        _, out = jax.lax.scan(body, (env_state, obs), jax.random.split(noise_key, steps))
-        return out
-
-    return jax.jit(run)
+    fn = render.policy_rollout_fn(exp, task, exp.env_fns.episode_steps, lane, sample, record)
+    return lambda params, key: fn(params, key)[0]
 
 
 def term_means(terms: dict, names, start: int, stop: int) -> dict[str, float]:

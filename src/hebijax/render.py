@@ -351,13 +351,14 @@ def lane_action(nets, params, obs, k: int, step_key, sample: bool):
     return jnp.clip(mean[k] + std[k] * noise, -1.0, 1.0)
 
 
-def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
-    """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
-    task, geom_pos [T, G, 3] of the terrain after each step (the periodic pedestal field follows
-    the robot), target [2] world-frame ReachTarget target):
-    the deterministic policy a = clip(μ_task(s), -1, 1) from `env_fns.reset(key)` (one scan), or
-    with `sample` the behaviour policy a = clip(μ + σ ε, -1, 1), ε ~ N(0, I) drawn from `key`.
-    `lane` picks the intention order (a task-per-lane run has one intention per lane)."""
+def policy_rollout_fn(exp, task: str, steps: int, lane: int, sample: bool, record):
+    """Jitted fn(policy params, key) -> (records, last EnvState): lane `lane`'s policy for `task`
+    run for `steps` control steps from `env_fns.reset(key)` (one scan), deterministic
+    a = clip(mu_task(s), -1, 1), or with `sample` the behaviour policy a = clip(mu + sigma eps,
+    -1, 1), eps ~ N(0, I) drawn from `key`. `record(obs, env_state, reward, info)` -> a pytree
+    per step (obs [O] the one acted on; env_state, reward of `task` and info after the step);
+    records stack them on a leading [T] axis. `lane` picks the intention order (a task-per-lane
+    run has one intention per lane)."""
     import jax
 
     from hebijax.sacx import agent
@@ -373,12 +374,27 @@ def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
         def body(carry, step_key):
             env_state, obs = carry
             action = lane_action(nets, params, obs, k, step_key, sample)  # [A]
-            env_state, obs, rewards, _ = exp.env_fns.step(env_state, action)
-            out = (env_state.data.qpos, rewards[channel], env_state.model_fields["geom_pos"])
-            return (env_state, obs), out
+            next_state, next_obs, rewards, info = exp.env_fns.step(env_state, action)
+            return (next_state, next_obs), record(obs, next_state, rewards[channel], info)
 
         step_keys = jax.random.split(noise_key, steps)
-        (last, _), (qpos, reward, geom_pos) = jax.lax.scan(body, (env_state, obs), step_keys)
+        (last, _), records = jax.lax.scan(body, (env_state, obs), step_keys)
+        return records, last
+
+    return jax.jit(run)
+
+
+def rollout_fn(exp, task: str, steps: int, lane: int = 0, sample: bool = False):
+    """Jitted fn(policy params, key) -> (qpos [T, Q] after each control step, reward [T] of the
+    task, geom_pos [T, G, 3] of the terrain after each step (the periodic pedestal field follows
+    the robot), target [2] world-frame ReachTarget target), by `policy_rollout_fn`."""
+    import jax
+
+    record = lambda obs, s, reward, info: (s.data.qpos, reward, s.model_fields["geom_pos"])
+    fn = policy_rollout_fn(exp, task, steps, lane, sample, record)
+
+    def run(params, key):
+        (qpos, reward, geom_pos), last = fn(params, key)
         return qpos, reward, geom_pos, last.target
 
     return jax.jit(run)
