@@ -1,0 +1,91 @@
+"""benchmarks/step_trace.py: stream events read from a hand-written trace, summed by hand."""
+
+import pathlib
+import sys
+
+import pytest
+from jax.profiler import ProfileData
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
+
+import step_trace as st  # noqa: E402
+
+# A GPU plane with two streams and a derived "XLA Ops" line that repeats one kernel, plus a host
+# plane. Times in ps from each line's timestamp (ns): stream 13 at 1000 ns runs fusion_a for
+# 2000 ns at 1000 and copy_b for 1000 ns at 4000; stream 14 at 2000 ns runs fusion_a for 2000 ns
+# at 2000 (overlapping the first one by 1000 ns).
+TRACE = """
+planes {
+  id: 1
+  name: "/device:GPU:0"
+  lines { id: 1 name: "Stream #13(Compute)" timestamp_ns: 1000
+    events { metadata_id: 1 offset_ps: 0 duration_ps: 2000000 }
+    events { metadata_id: 2 offset_ps: 3000000 duration_ps: 1000000 } }
+  lines { id: 2 name: "Stream #14(MemcpyD2D)" timestamp_ns: 2000
+    events { metadata_id: 1 offset_ps: 0 duration_ps: 2000000 } }
+  lines { id: 3 name: "XLA Ops" timestamp_ns: 1000
+    events { metadata_id: 1 offset_ps: 0 duration_ps: 2000000 } }
+  event_metadata { key: 1 value { id: 1 name: "fusion_a" } }
+  event_metadata { key: 2 value { id: 2 name: "copy_b" } }
+}
+planes {
+  id: 2
+  name: "/host:CPU"
+  lines { id: 1 name: "python" timestamp_ns: 0
+    events { metadata_id: 1 offset_ps: 0 duration_ps: 9000000 } }
+  event_metadata { key: 1 value { id: 1 name: "run" } }
+}
+"""
+
+
+def test_device_events_reads_stream_lines_only():
+    events, planes = st.device_events(ProfileData.from_text_proto(TRACE))
+    assert planes == ["/device:GPU:0"]
+    got = sorted((e.name, e.start_ns, e.duration_ns) for e in events)
+    assert got == [("copy_b", 4000.0, 1000.0), ("fusion_a", 1000.0, 2000.0),
+                   ("fusion_a", 2000.0, 2000.0)]  # fmt: skip
+
+
+def test_no_gpu_plane():
+    host_only = TRACE[TRACE.index("planes {\n  id: 2") :]
+    events, planes = st.device_events(ProfileData.from_text_proto(host_only))
+    assert events == [] and planes == []
+    assert st.summarise(events, steps=4, wall_ms=1.0)["kernels"] == 0.0
+
+
+def test_union_counts_overlap_once():
+    # [1000, 3000) and [2000, 4000) overlap by 1000; [4000, 5000) touches: 4000 in all.
+    assert st.union_ns([(2000, 4000), (1000, 3000), (4000, 5000)]) == 4000
+    # A nested interval adds nothing; a later one adds its length.
+    assert st.union_ns([(0, 10), (2, 3), (20, 25)]) == 15
+    assert st.union_ns([]) == 0
+
+
+def test_summarise_by_hand():
+    events, _ = st.device_events(ProfileData.from_text_proto(TRACE))
+    # Two control steps traced, 0.005 ms of wall time each.
+    s = st.summarise(events, steps=2, wall_ms=0.005)
+    assert s["kernels"] == 1.5  # 3 events / 2 steps
+    assert s["busy_ms"] == pytest.approx(0.002)  # union 4000 ns / 2 steps = 2000 ns
+    assert s["busy_share"] == pytest.approx(0.4)  # 0.002 / 0.005
+    assert s["kernel_us"] == pytest.approx(5000 / 3 / 1000)  # 5000 ns over 3 events
+    assert s["gap_us"] == pytest.approx((0.005 - 0.002) * 1000 / 1.5)  # 2 us per kernel
+    # fusion_a: 2 launches, 4000 ns in all -> 1 per step, 0.002 ms per step; then copy_b.
+    assert s["top"][0] == ("fusion_a", 1.0, pytest.approx(0.002))
+    assert s["top"][1] == ("copy_b", 0.5, pytest.approx(0.0005))
+
+
+def test_solver_trips_from_kernel_count():
+    # kernel_count.py on the H100: 4,325 kernels at 1 trip, 10,295 at 4 -> 1,990 per trip.
+    assert st.solver_trips(4325, base=4325, per_trip=1990) == 1.0
+    assert st.solver_trips(10295, base=4325, per_trip=1990) == pytest.approx(4.0)
+    assert st.solver_trips(7310, base=4325, per_trip=1990) == pytest.approx(2.5)
+
+
+def test_parse_rejects_half_a_trip_model():
+    with pytest.raises(SystemExit):
+        st.parse(["--base", "4325"])
+    with pytest.raises(SystemExit):
+        st.parse(["--base", "4325", "--per-trip", "0"])
+    args = st.parse(["--opt", "tolerance=1e-8", "--opt", "tolerance=1e-4"])
+    assert args.opt == ["tolerance=1e-8", "tolerance=1e-4"] and args.batch == 15
