@@ -233,6 +233,73 @@ def test_learner_target_updates(target_update):
     np.testing.assert_array_equal(s3.learner_step, 3)
 
 
+def test_lanes_at_their_own_update_ratio_equal_programs_at_that_ratio():
+    """Per-lane U (arms that set learner_steps_per_env_step): lanes at U = 0.5 and 2 in one
+    program (`per_lane_updates=True`, lax.map) equal, in every bit of the state, each lane run
+    alone by the ordinary chunk at its own U (the chunk's diagnostics to rounding). Learning
+    starts at env step 20: chunk 1 (steps 1-30) spends floor(11 U) updates, chunk 2 (31-60)
+    floor(frac + 30 U): 5 then 15 at U = 0.5, 22 then 60 at U = 2."""
+    env = _synthetic_env()
+    cfg = dataclasses.replace(CFG, scheduler="sac_u", lane_batching="map")
+    keys = jax.random.split(jax.random.key(7), 2)
+    rows = np.stack(
+        [
+            agent.kl_init_row(dataclasses.replace(cfg, learner_steps_per_env_step=u))
+            for u in (0.5, 2.0)
+        ]
+    )
+    np.testing.assert_array_equal(rows[:, -1], [0.5, 2.0])
+
+    def run(lane_keys, lane_rows, per_lane):
+        chunk = agent.make_train_chunk(cfg, env, 30, f"test_per_lane_u_{per_lane}", per_lane)
+        state, out = agent.init(cfg, env, lane_keys, kl_init=lane_rows), []
+        for i in range(2):
+            state, m = chunk(state, jax.random.key(50 + i))
+            out.append(jax.device_get(m["learner"]))
+        return jax.device_get(state), out
+
+    both, m_both = run(keys, rows, True)
+    for lane, (u, first, second) in enumerate([(0.5, 5, 15), (2.0, 22, 60)]):
+        alone, m_alone = run(keys[lane : lane + 1], rows[lane : lane + 1], False)
+        mine = jax.tree.map(lambda x, lane=lane: x[lane], both)
+        for a, b in zip(jax.tree.leaves(mine), jax.tree.leaves(alone), strict=True):
+            np.testing.assert_array_equal(a, b[0])
+        assert [int(m["updates"][lane]) for m in m_both] == [first, second]
+        assert [int(m["updates"][0]) for m in m_alone] == [first, second]
+        # the diagnostics are reductions that XLA may fuse and order differently in the two
+        # programs (measured: 1 ulp of mean_std); the state above is bitwise the same
+        for key in ("critic_loss", "mean_q", "mean_std"):
+            np.testing.assert_allclose(m_both[1][key][lane], m_alone[1][key][0], rtol=1e-6)
+        assert float(m_both[1]["learner_steps_per_env_step"][lane]) == u
+    np.testing.assert_array_equal(both.learner_step, [20, 82])
+
+
+def test_with_lane_settings_replaces_settings_and_keeps_adapted_weights():
+    """A branch's per-lane settings: epsilons, guard, smoothness and U are the new rows; a
+    trust-region weight stays as adapted only where both the old and the new epsilon are > 0."""
+    env = _synthetic_env()
+    state = agent.init(CFG, env, jax.random.split(jax.random.key(1), 3))
+    state = state.replace(
+        kl_weight=jnp.asarray([[3.0, 7.0], [3.0, 7.0], [3.0, 7.0]]),  # as if adapted
+        kl_epsilon=jnp.asarray([[1.0, 0.5], [1.0, 0.0], [0.0, 0.0]]),
+    )
+    # columns: weight mean, std, epsilon mean, std, guard weight, limit, smooth weight, U
+    rows = np.asarray(
+        [[1, 1, 2.0, 0.5, 0, 3, 0.1, 4], [1, 1, 0, 0.5, 2, 5, 0, 1], [1, 1, 1, 0, 0, 3, 0, 0.25]],
+        np.float32,
+    )
+    out = agent.with_lane_settings(state, rows)
+    np.testing.assert_array_equal(out.kl_weight, [[3, 7], [1, 1], [1, 1]])
+    np.testing.assert_array_equal(out.kl_epsilon, rows[:, 2:4])
+    np.testing.assert_array_equal(out.preact_weight, [0, 2, 0])
+    np.testing.assert_array_equal(out.preact_limit, [3, 5, 3])
+    np.testing.assert_allclose(out.smooth_weight, [0.1, 0, 0])
+    np.testing.assert_array_equal(out.updates_per_step, [4, 1, 0.25])
+    chex.assert_trees_all_equal(out.policy, state.policy)
+    with pytest.raises(ValueError, match="learner_steps_per_env_step"):
+        agent.with_lane_settings(state, rows * np.asarray([1, 1, 1, 1, 1, 1, 1, 0], np.float32))
+
+
 def test_policy_delay_keeps_policy_and_adam_state_until_its_step():
     """policy_delay_steps=2: updates 1-2 train the critic only; update 3 moves the policy, and
     its Adam state is then exactly that of a first Adam step (count 1)."""

@@ -297,6 +297,23 @@ def test_branch_records_its_changes_and_refuses_what_cannot_fit(straight_run, tm
     rows = (workdir / "episodes.jsonl").read_text().splitlines()
     straight = (src / "episodes.jsonl").read_text().splitlines()
     assert rows[:6] == straight[:6] and rows[6:] != straight[6:]  # 2 lanes x 3 episodes copied
+    # per-lane settings are state leaves: a branch takes its config's, not the source's
+    workdir = tmp_path / "u2"
+    changes = [
+        "--config.agent.learner_steps_per_env_step=2",
+        "--config.agent.policy_smooth_weight=0.5",
+    ]
+    assert train.cli([TINY, *changes, f"--branch_from={src}@3", f"--workdir={workdir}"]) == 0
+    capsys.readouterr()
+    from hebijax.render import restore_run
+
+    _, state, _ = restore_run(workdir)
+    np.testing.assert_array_equal(np.asarray(state.updates_per_step), [2, 2])
+    np.testing.assert_array_equal(np.asarray(state.smooth_weight), [0.5, 0.5])
+    updates = lambda d: [
+        json.loads(x)["lane0/learner/updates"] for x in (d / "metrics.jsonl").open()
+    ]
+    assert updates(workdir)[3] == 2 * updates(src)[3]  # chunk 4: U = 2 against the source's 1
     cases = [
         ([f"--branch_from={src}@1"], "no checkpoint at chunk 1; kept: [2, 3, 4]"),
         ([f"--branch_from={src}@x"], "expected DIR or DIR@CHUNK"),
@@ -582,12 +599,13 @@ TR_ARM = (
 
 
 def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
-    """config.arms "base;tr:...": 2 arms x 1 seed = 2 lanes in one program. Both lanes share
-    one key, so episode 1 (before any update: min_replay_steps is one episode) is the same
-    robot run twice; from episode 2 the trust-region lane has learned differently."""
+    """config.arms "base;tr:...": 2 arms x 1 seed = 2 lanes in one program, the tr lane also
+    at its own U = 2. Both lanes share one key, so episode 1 (before any update:
+    min_replay_steps is one episode) is the same robot run twice; from episode 2 the
+    trust-region lane has learned differently."""
     spec = f"--config={EXPERIMENTS / 'tiny.py'}"
     extra = [x for x in TINY_OVERRIDES if not x.startswith("--config.budget_episodes")]
-    arms = f"--config.arms=base;{TR_ARM}"
+    arms = f"--config.arms=base;{TR_ARM},learner_steps_per_env_step=2"  # and its own U
     args = [spec, *extra, "--config.budget_episodes=2", "--config.agent.lane_batching=map", arms]
     assert train.cli([*args, f"--workdir={tmp_path}"]) == 0
     results = json.loads((tmp_path / "results.json").read_text())
@@ -606,6 +624,9 @@ def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
     np.testing.assert_array_equal(np.asarray(state.kl_epsilon), [[0, 0], [1, 0.5]])
     np.testing.assert_array_equal(np.asarray(state.kl_weight)[0], [0, 0])  # base: fixed at 0
     assert not np.array_equal(np.asarray(state.kl_weight)[1], [1, 1])  # tr: adapted
+    np.testing.assert_array_equal(np.asarray(state.updates_per_step), [1, 2])
+    steps = np.asarray(state.learner_step)
+    assert steps[0] > 0 and steps[1] == 2 * steps[0]  # learning starts at the same step
     assert lanes_of_task(json.loads((tmp_path / "config.json").read_text()), "stand_upright") == [
         0,
         1,
@@ -622,6 +643,7 @@ def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
         ("x:policy_kl_mean_weight", "FIELD=NUMBER"),
         ("x y:policy_kl_mean_weight=1", "arm name"),
         ("x:policy_kl_mean_epsilon=0.1", "config.arms[x].policy_kl_mean_weight"),
+        ("x:learner_steps_per_env_step=0", "config.arms[x].learner_steps_per_env_step"),
     ],
 )
 def test_malformed_arms_name_the_problem(arms, field):
@@ -636,19 +658,20 @@ def test_arms_parse_to_per_lane_rows():
     cfg.arms = (
         f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
         "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5;"
-        "smooth:policy_smooth_weight=0.5"
+        "smooth:policy_smooth_weight=0.5;u4:learner_steps_per_env_step=4"
     )
     arms = configs.validate(cfg)["arms"]
     from hebijax.sacx.agent import kl_init_row
 
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
     assert rows == {
-        "base": [0, 0, 0, 0, 0, 3, 0],
-        "tr": [1, 1, 1, 0.5, 0, 3, 0],
-        "half": [0.5, 0, 0, 0, 0, 3, 0],
-        "guard": [0, 0, 0, 0, 2, 3, 0],
-        "guard5": [0, 0, 0, 0, 1, 5, 0],
-        "smooth": [0, 0, 0, 0, 0, 3, 0.5],
+        "base": [0, 0, 0, 0, 0, 3, 0, 1],
+        "tr": [1, 1, 1, 0.5, 0, 3, 0, 1],
+        "half": [0.5, 0, 0, 0, 0, 3, 0, 1],
+        "guard": [0, 0, 0, 0, 2, 3, 0, 1],
+        "guard5": [0, 0, 0, 0, 1, 5, 0, 1],
+        "smooth": [0, 0, 0, 0, 0, 3, 0.5, 1],
+        "u4": [0, 0, 0, 0, 0, 3, 0, 4],
     }
 
 

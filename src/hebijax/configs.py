@@ -105,7 +105,8 @@ def base_config() -> ml_collections.ConfigDict:
     c.physics_impl = "jax"
     # Hyper-parameter arms side by side in one program, each with all the run's lanes (same
     # seeds, so arm lanes are paired): "name:field=value,...;name2:..." over the per-lane agent
-    # fields (agent.PER_LANE_FIELDS: the trust region, the saturation guard), e.g.
+    # fields (agent.PER_LANE_FIELDS: the trust region, the saturation guard, the smoothness
+    # weight, U = learner_steps_per_env_step), e.g.
     # "base;tr:policy_kl_mean_weight=1,..." or "base;guard:policy_preact_weight=1".
     # "" is one arm, the agent section as it is. Table 1 cells stay one set of hyper-parameters
     # per arm; results.json has an aggregate per arm.

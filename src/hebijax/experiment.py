@@ -230,13 +230,22 @@ class Experiment:
         """Put a restored state where the chunk expects it (its lane shards, if any)."""
         return state if self.mesh is None else sharding.shard_state(state, self.mesh)
 
+    @property
+    def per_lane_updates(self) -> bool:
+        """Whether the lanes differ in U (arms that set learner_steps_per_env_step)."""
+        return len({float(u) for u in self.kl_init()[:, agent.LANE_ROW - 1]}) > 1
+
     @functools.cached_property
     def train_chunk(self):
+        c, env, n, per_lane = (
+            self.agent_config,
+            self.env_fns,
+            self.chunk_steps,
+            self.per_lane_updates,
+        )
         if self.mesh is not None:
-            return sharding.make_sharded_chunk(
-                self.agent_config, self.env_fns, self.chunk_steps, self.mesh
-            )
-        return agent.make_train_chunk(self.agent_config, self.env_fns, self.chunk_steps)
+            return sharding.make_sharded_chunk(c, env, n, self.mesh, per_lane_updates=per_lane)
+        return agent.make_train_chunk(c, env, n, per_lane_updates=per_lane)
 
     def chunk_key(self, chunk_index: int) -> jax.Array:
         """The key of chunk i: a pure function of (seed, i), so a resumed run replays exactly."""

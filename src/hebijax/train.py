@@ -55,6 +55,7 @@ from hebijax.config import (
     split_cli,
 )
 from hebijax.experiment import Experiment, build, sequence_records
+from hebijax.sacx import agent
 from hebijax.sacx.agent import WallClockPacer
 
 CONTROL_DT_S = 0.025
@@ -367,7 +368,8 @@ def _rows_up_to(path: pathlib.Path, field: str, limit: int) -> list[dict]:
 def branch_run_state(branch_from: str, exp: Experiment, cfg, workdir: pathlib.Path):
     """(state, host, record) of another run's checkpoint, the start of a new run in `workdir`
     whose config may differ in anything that keeps the state's shapes (hyper-parameters,
-    rewards, env options, seed, a larger budget). Reads only; `write_branch_files` then copies
+    rewards, env options, seed, a larger budget; the per-lane agent settings of this config
+    replace the source's, `agent.with_lane_settings`). Reads only; `write_branch_files` then copies
     the source's episode and metric rows up to the checkpoint (the branch's results and curves
     continue the source's) and writes the record (source, chunk, every changed config field)
     as `branch.json`."""
@@ -399,6 +401,8 @@ def branch_run_state(branch_from: str, exp: Experiment, cfg, workdir: pathlib.Pa
             ) from err
     finally:
         src.close()
+    # the per-lane settings are state leaves: take this config's, not the source's
+    state = exp.place(agent.with_lane_settings(state, exp.kl_init()))
     if host["chunk"] >= math.ceil(cfg.budget_episodes / cfg.chunk_episodes):
         raise ConfigError(
             f"--config.budget_episodes={cfg.budget_episodes}: the branch starts after "

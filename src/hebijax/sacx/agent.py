@@ -13,7 +13,9 @@ control step the lane
   4. at an episode end updates the scheduler (SAC-Q) and resets the env,
   5. runs floor(accumulated U) learner updates, where U = `learner_steps_per_env_step`
      (fractional allowed: 0.25 is one update every 4 env steps, so updates per env step average
-     exactly U), once `min_replay_steps` env steps of data exist.
+     exactly U), once `min_replay_steps` env steps of data exist. U is a per-lane setting: lanes
+     of one program may differ in it (config.arms) when the chunk is built with
+     `per_lane_updates=True` (`make_train_chunk`).
 The learner's work per robot second is therefore a fixed, logged setting, not the speed of the
 hardware. Lanes (seeds, task sets, variants) are a leading axis E under `jax.vmap`; all lanes share
 the step counters (they start together and advance together), so episode resets and the number of
@@ -62,6 +64,7 @@ PER_LANE_FIELDS = (
     "policy_preact_weight",
     "policy_preact_limit",
     "policy_smooth_weight",
+    "learner_steps_per_env_step",
 )
 # Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
 LANE_ROW = len(PER_LANE_FIELDS)
@@ -274,6 +277,7 @@ class TrainState:
     # session 23 name them by flat index, and only fields appended here keep those readable.
     preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
     smooth_weight: jax.Array  # [] float32, weight of the temporal smoothness term (0: off)
+    updates_per_step: jax.Array  # [] float32, this lane's U (learner_steps_per_env_step)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -344,13 +348,13 @@ def _key(data: jax.Array) -> jax.Array:
 def kl_init_row(config: AgentConfig) -> np.ndarray:
     """[LANE_ROW] float32 per-lane settings: the trust region's (mean, std) start weights, its
     (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight and
-    limit, then the smoothness weight; the `kl_init` row of a lane that uses `config`
+    limit, then the smoothness weight, then U; the `kl_init` row of a lane that uses `config`
     (PER_LANE_FIELDS order)."""
     c = config
     eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
     guard = [c.policy_preact_weight, c.policy_preact_limit]
     row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, *guard, c.policy_smooth_weight]
-    return np.asarray(row, np.float32)
+    return np.asarray([*row, c.learner_steps_per_env_step], np.float32)
 
 
 def _init_lane(
@@ -399,6 +403,7 @@ def _init_lane(
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
         key=jax.random.key_data(k_run),
+        updates_per_step=kl_init[7].astype(jnp.float32),
     )
 
 
@@ -430,7 +435,7 @@ def default_kl_init(config: AgentConfig, num_lanes: int) -> np.ndarray:
 
 
 def check_kl_init(kl_init, num_lanes: int) -> None:
-    """Host check of a concrete [E, LANE_ROW] kl_init: weights >= 0, epsilons >= 0."""
+    """Host check of a concrete [E, LANE_ROW] kl_init: weights >= 0, epsilons >= 0, U > 0."""
     shape = tuple(kl_init.shape)
     if shape != (num_lanes, LANE_ROW):
         raise ValueError(
@@ -441,6 +446,29 @@ def check_kl_init(kl_init, num_lanes: int) -> None:
         return
     if np.any(np.asarray(kl_init) < 0):
         raise ValueError(f"kl_init has negative entries: {np.asarray(kl_init).tolist()}")
+    if np.any(np.asarray(kl_init)[:, LANE_ROW - 1] <= 0):
+        raise ValueError(
+            f"kl_init's last column (learner_steps_per_env_step) must be > 0: "
+            f"{np.asarray(kl_init)[:, LANE_ROW - 1].tolist()}"
+        )
+
+
+def with_lane_settings(state: TrainState, kl_init) -> TrainState:
+    """`state` with the per-lane settings of kl_init [E, LANE_ROW] (a branch's config): the
+    epsilons, the guard, the smoothness weight and U are replaced; a trust-region weight is
+    replaced where its new epsilon is 0 (a fixed weight, a setting) and kept where it adapts
+    (it is learner state then) unless the old epsilon was 0. Host-side, one process."""
+    check_kl_init(kl_init, state.env_steps.shape[0])
+    row = jnp.asarray(kl_init, jnp.float32)
+    eps = row[:, 2:4]
+    return state.replace(
+        kl_weight=jnp.where((eps == 0) | (state.kl_epsilon == 0), row[:, :2], state.kl_weight),
+        kl_epsilon=eps,
+        preact_weight=row[:, 4],
+        preact_limit=row[:, 5],
+        smooth_weight=row[:, 6],
+        updates_per_step=row[:, 7],
+    )
 
 
 def init(
@@ -656,14 +684,37 @@ LEARNER_DIAGNOSTICS = (
 )
 
 
-def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
-    """Spend the accumulated U budget: floor(budget) vmapped updates (same count for all lanes)."""
+# The TrainState fields a learner update writes (`_learner_update`); a lane past its own update
+# count keeps these (`_learn_per_lane`).
+LEARNER_FIELDS = (
+    "policy",
+    "critic",
+    "target_policy",
+    "target_critic",
+    "policy_opt",
+    "critic_opt",
+    "kl_weight",
+    "learner_step",
+    "key",
+)
+
+
+def _budget(parts: Parts, st: TrainState) -> tuple[TrainState, jax.Array]:
+    """Add every lane's U to its budget once learning has started; spend floor(budget).
+    Returns the state with the remainder and the updates due per lane [E] int32."""
     c = parts.config
     min_steps = parts.env.episode_steps if c.min_replay_steps is None else c.min_replay_steps
     ready = st.env_steps[0] >= min_steps  # lanes advance in lock-step
-    budget = jnp.where(ready, st.update_budget + c.learner_steps_per_env_step, st.update_budget)
-    n = jnp.floor(budget[0]).astype(jnp.int32)
-    st = st.replace(update_budget=budget - n.astype(budget.dtype))
+    budget = jnp.where(ready, st.update_budget + st.updates_per_step, st.update_budget)  # [E]
+    n = jnp.floor(budget).astype(jnp.int32)  # [E]
+    return st.replace(update_budget=budget - n.astype(budget.dtype)), n
+
+
+def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
+    """Spend the accumulated U budget: floor(budget) vmapped updates, the same count for all
+    lanes (every lane has the same U; `_learn_per_lane` when they differ)."""
+    st, n_lanes = _budget(parts, st)
+    n = n_lanes[0]
 
     def body(_, carry):
         s, a = carry
@@ -674,20 +725,56 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
     return jax.lax.fori_loop(0, n, body, (st, acc))
 
 
-def _chunk_step(parts: Parts, carry, _):
+def _learn_per_lane(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
+    """`_learn` for lanes that differ in U: the loop runs the largest count of the step, and a
+    lane past its own count keeps its learner state and adds nothing to its diagnostics, so each
+    lane is the lane of a program at its own U (its key splits only on its own updates). The
+    lanes at lower U pay for the masked updates in time, not in results."""
+    st, n_lanes = _budget(parts, st)
+
+    def lane_update(x):
+        s, n, i = x
+        new, m = learner_update(parts, s)
+        take = i < n
+        kept = {
+            f: jax.tree.map(lambda a, b: jnp.where(take, a, b), getattr(new, f), getattr(s, f))
+            for f in LEARNER_FIELDS
+        }
+        return s.replace(**kept), {k: jnp.where(take, v, 0.0) for k, v in m.items()}, take
+
+    def body(i, carry):
+        s, a = carry
+        i_lanes = jnp.full_like(n_lanes, i)
+        s, m, took = over_lanes(parts.config, lane_update)((s, n_lanes, i_lanes))
+        a = {k: a[k] + m[k] for k in LEARNER_DIAGNOSTICS} | {"count": a["count"] + took}
+        return s, a
+
+    return jax.lax.fori_loop(0, jnp.max(n_lanes), body, (st, acc))
+
+
+def _chunk_step(parts: Parts, per_lane_updates: bool, carry, _):
     st, acc = carry
     st, record = over_lanes(parts.config, lambda s: act_step(parts, s))(st)
     done = st.actor.step_in_episode[0] == parts.env.episode_steps  # lock-step lanes
     reset = over_lanes(parts.config, lambda s: end_episode(parts, s))
     st = jax.lax.cond(done, reset, lambda s: s, st)
-    st, acc = _learn(parts, st, acc)
+    st, acc = (_learn_per_lane if per_lane_updates else _learn)(parts, st, acc)
     return (st, acc), record
 
 
 def make_train_chunk(
-    config: AgentConfig, env: EnvFns, num_steps: int, name: str = "train_chunk"
+    config: AgentConfig,
+    env: EnvFns,
+    num_steps: int,
+    name: str = "train_chunk",
+    per_lane_updates: bool = False,
 ) -> Callable[[TrainState, jax.Array], tuple[TrainState, dict[str, Any]]]:
     """Jitted `train_chunk(state, key) -> (state, metrics)` advancing every lane by N steps.
+
+    Each lane spends its own U (`TrainState.updates_per_step`, from its `kl_init` row). With
+    `per_lane_updates=False` (every lane has the same U, as without arms) the update count is
+    decided once for all lanes; a program whose lanes differ in U needs `per_lane_updates=True`
+    (`_learn_per_lane`: masked updates, so each lane equals a program at its own U).
 
     `key` is folded into every lane's own key (so lane i alone equals lane i in a batch). The
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
@@ -707,10 +794,9 @@ def make_train_chunk(
         fold = jax.vmap(lambda k: jax.random.key_data(jax.random.fold_in(_key(k), salt)))
         state = state.replace(key=fold(state.key))
         e = state.env_steps.shape[0]
-        acc = {k: jnp.zeros((e,)) for k in LEARNER_DIAGNOSTICS} | {
-            "count": jnp.zeros((), jnp.int32)
-        }
-        step = lambda carry, x: _chunk_step(parts, carry, x)
+        count = jnp.zeros((e,) if per_lane_updates else (), jnp.int32)
+        acc = {k: jnp.zeros((e,)) for k in LEARNER_DIAGNOSTICS} | {"count": count}
+        step = lambda carry, x: _chunk_step(parts, per_lane_updates, carry, x)
         (state, acc), records = jax.lax.scan(step, (state, acc), None, length=num_steps)
         records = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), records)  # [E, N, ...]
         count = acc["count"]
@@ -719,7 +805,7 @@ def make_train_chunk(
             "updates": jnp.full((e,), count),
             "learner_steps": state.learner_step,
             "env_steps": state.env_steps,
-            "learner_steps_per_env_step": jnp.full((e,), config.learner_steps_per_env_step),
+            "learner_steps_per_env_step": state.updates_per_step,
         }
         return state, records | {"learner": learner}
 
