@@ -237,15 +237,10 @@ class Experiment:
 
     @functools.cached_property
     def train_chunk(self):
-        c, env, n, per_lane = (
-            self.agent_config,
-            self.env_fns,
-            self.chunk_steps,
-            self.per_lane_updates,
-        )
+        args, per_lane = (self.agent_config, self.env_fns, self.chunk_steps), self.per_lane_updates
         if self.mesh is not None:
-            return sharding.make_sharded_chunk(c, env, n, self.mesh, per_lane_updates=per_lane)
-        return agent.make_train_chunk(c, env, n, per_lane_updates=per_lane)
+            return sharding.make_sharded_chunk(*args, self.mesh, per_lane_updates=per_lane)
+        return agent.make_train_chunk(*args, per_lane_updates=per_lane)
 
     def chunk_key(self, chunk_index: int) -> jax.Array:
         """The key of chunk i: a pure function of (seed, i), so a resumed run replays exactly."""
