@@ -357,6 +357,19 @@ def kl_init_row(config: AgentConfig) -> np.ndarray:
     return np.asarray([*row, c.learner_steps_per_env_step], np.float32)
 
 
+def _lane_settings(kl_init: jax.Array) -> dict[str, jax.Array]:
+    """The TrainState fields of kl_init rows [..., LANE_ROW] (PER_LANE_FIELDS order), float32."""
+    row = jnp.asarray(kl_init, jnp.float32)
+    return {
+        "kl_weight": row[..., :2],
+        "kl_epsilon": row[..., 2:4],
+        "preact_weight": row[..., 4],
+        "preact_limit": row[..., 5],
+        "smooth_weight": row[..., 6],
+        "updates_per_step": row[..., 7],
+    }
+
+
 def _init_lane(
     parts: Parts, key: jax.Array, reward_index: jax.Array, kl_init: jax.Array
 ) -> TrainState:
@@ -394,16 +407,11 @@ def _init_lane(
         env_state=env_state,
         actor=actor,
         reward_index=reward_index.astype(jnp.int32),
-        kl_weight=kl_init[:2].astype(jnp.float32),
-        kl_epsilon=kl_init[2:4].astype(jnp.float32),
-        preact_weight=kl_init[4].astype(jnp.float32),
-        preact_limit=kl_init[5].astype(jnp.float32),
-        smooth_weight=kl_init[6].astype(jnp.float32),
         learner_step=zero,
         update_budget=jnp.zeros((), jnp.float32),
         env_steps=zero,
         key=jax.random.key_data(k_run),
-        updates_per_step=kl_init[7].astype(jnp.float32),
+        **_lane_settings(kl_init),
     )
 
 
@@ -459,16 +467,10 @@ def with_lane_settings(state: TrainState, kl_init) -> TrainState:
     replaced where its new epsilon is 0 (a fixed weight, a setting) and kept where it adapts
     (it is learner state then) unless the old epsilon was 0. Host-side, one process."""
     check_kl_init(kl_init, state.env_steps.shape[0])
-    row = jnp.asarray(kl_init, jnp.float32)
-    eps = row[:, 2:4]
-    return state.replace(
-        kl_weight=jnp.where((eps == 0) | (state.kl_epsilon == 0), row[:, :2], state.kl_weight),
-        kl_epsilon=eps,
-        preact_weight=row[:, 4],
-        preact_limit=row[:, 5],
-        smooth_weight=row[:, 6],
-        updates_per_step=row[:, 7],
-    )
+    new = _lane_settings(kl_init)
+    setting = (new["kl_epsilon"] == 0) | (state.kl_epsilon == 0)
+    new["kl_weight"] = jnp.where(setting, new["kl_weight"], state.kl_weight)
+    return state.replace(**new)
 
 
 def init(
