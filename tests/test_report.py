@@ -134,6 +134,25 @@ def test_arms_of_one_run_are_cells_of_their_own(tmp_path):
     assert "stand_upright (arms: base, tr)" in text
 
 
+def test_curve_panels_one_per_arm_with_each_lane_threshold(tmp_path):
+    """Arms "base" (lane 0, threshold 25) and "tr" (lane 1, 15) get a panel each, in the
+    arms' order; without arms both lanes share one panel. 60 episodes per lane."""
+    a = _fake_run(
+        tmp_path, "a", "dog", "stand_upright", reach_at=(30, 20), lane_arms=["base", "tr"]
+    )
+    panels = report.curve_panels(report.load_run(a), "stand_upright")
+    assert [arm for arm, _ in panels] == ["base", "tr"]
+    assert [[(lane, len(pts), thr) for lane, pts, thr in lanes] for _, lanes in panels] == [
+        [(0, 60, 25)],
+        [(1, 60, 15)],
+    ]
+    b = _fake_run(tmp_path, "b", "dog", "stand_upright", reach_at=(30, 70))  # lane 1: none
+    (arm, lanes), *rest = report.curve_panels(report.load_run(b), "stand_upright")
+    assert (arm, rest) == (None, [])
+    assert [(lane, thr) for lane, _, thr in lanes] == [(0, 25), (1, None)]
+    assert len(report.plot_curves(report.load_run(a), tmp_path)) == 1
+
+
 def test_failure_table_splits_the_success_test(tmp_path):
     """One walk lane, 8 episodes: 1-4 level but slow, 5-6 fast but rolled past 0.4 rad, 7 fell,
     8 passed. Four blocks of two episodes each."""

@@ -301,34 +301,74 @@ def first_sequence_curves(run: Run, task: str) -> dict[int, list[tuple[int, floa
     return dict(sorted(curves.items()))
 
 
+def lane_threshold(run: Run, lane: int, task: str) -> int | None:
+    """The lane's episodes to threshold on `task` from results.json (None: not reached)."""
+    lanes = run.results.get("lanes") or []
+    if lane >= len(lanes):
+        return None
+    return (lanes[lane].get("tasks", {}).get(task) or {}).get("episodes_to_threshold")
+
+
+def curve_panels(
+    run: Run, task: str
+) -> list[tuple[str | None, list[tuple[int, list, int | None]]]]:
+    """The learning-curve panels of one task: one per arm of the run (in the arms' order), or a
+    single panel (arm None) without arms; each holds (lane, [(episode, return)], threshold)."""
+    lane_arms = run.results.get("meta", {}).get("lane_arms") or []
+    arms = list(dict.fromkeys(lane_arms)) if len(set(lane_arms)) > 1 else [None]
+    panels: dict[str | None, list] = {arm: [] for arm in arms}
+    for lane, pts in first_sequence_curves(run, task).items():
+        arm = lane_arms[lane] if arms != [None] and lane < len(lane_arms) else None
+        panels.setdefault(arm, []).append((lane, pts, lane_threshold(run, lane, task)))
+    return [(arm, lanes) for arm, lanes in panels.items() if lanes]
+
+
 def plot_curves(run: Run, out_dir: pathlib.Path) -> list[pathlib.Path]:
-    """One PNG per task: first-sequence intention return per episode, a line per lane."""
+    """One PNG per task: first-sequence intention return per episode, a line per lane, a star
+    where the lane met the threshold, and one panel (shared axes) per arm of an A/B run."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     written = []
-    lane_arms = run.results.get("meta", {}).get("lane_arms") or []
-    arm_order = list(dict.fromkeys(lane_arms))
     for task in run.tasks:
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        for lane, pts in first_sequence_curves(run, task).items():
-            arm = lane_arms[lane] if lane < len(lane_arms) else ""
-            style = ("-", "--", ":", "-.")[arm_order.index(arm) % 4] if arm else "-"
-            label = f"{arm} lane {lane}" if arm else f"seed lane {lane}"
-            ax.plot(*zip(*pts, strict=True), marker=".", lw=1, ls=style, label=label)
-        ref = paper.paper_episodes(run.creature, task) if run.family == "single_task" else None
-        if ref is not None:
-            ax.axvline(paper.paper_upper_bound(ref), color="k", ls="--", lw=1, label="paper")
-        mark_branch(ax, run)
-        ax.set(
-            xlabel="episode",
-            ylabel="first-sequence return",
-            title=f"{run.creature} {task} ({run.family})",
+        panels = curve_panels(run, task) or [(None, [])]
+        cols = min(len(panels), 4)
+        rows = -(-len(panels) // cols)
+        fig, axes = plt.subplots(
+            rows,
+            cols,
+            figsize=(6 if cols == 1 else 3.6 * cols, 3.5 * rows),
+            sharex=True,
+            sharey=True,
+            squeeze=False,
         )
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
+        ref = paper.paper_episodes(run.creature, task) if run.family == "single_task" else None
+        for ax, (arm, lanes) in zip(axes.flat, panels, strict=False):
+            for lane, pts, threshold in lanes:
+                (line,) = ax.plot(
+                    *zip(*pts, strict=True), marker=".", ms=3, lw=1, label=f"lane {lane}"
+                )
+                at = dict(pts).get(threshold)
+                if at is not None:
+                    ax.plot([threshold], [at], marker="*", ms=12, color=line.get_color(), mec="k")
+            if ref is not None:
+                ax.axvline(paper.paper_upper_bound(ref), color="k", ls="--", lw=1, label="paper")
+            mark_branch(ax, run)
+            ax.set_title(
+                f"arm {arm}" if arm else f"{run.creature} {task} ({run.family})", fontsize=9
+            )
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
+        for ax in axes.flat[len(panels) :]:
+            ax.set_visible(False)
+        for ax in axes[-1]:
+            ax.set_xlabel("episode")
+        for ax in axes[:, 0]:
+            ax.set_ylabel("first-sequence return")
+        if panels[0][0] is not None:
+            fig.suptitle(f"{run.creature} {task} ({run.family}); * = threshold met", fontsize=10)
         fig.tight_layout()
         path = out_dir / f"{run.creature}_{run.family}_{task}_{run.name}.png"
         fig.savefig(path, dpi=90)
