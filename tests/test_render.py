@@ -326,3 +326,36 @@ def test_restore_what_if_sets_config_fields_on_the_trained_state(tiny_run, capsy
     ):
         with pytest.raises(SystemExit, match=message):
             render.probe_lane([*argv[:3], "--what-if", bad], "actuator_probe", "")
+
+
+def test_exported_policies_make_a_workdir_the_probes_and_videos_read(tiny_run, tmp_path, capsys):
+    """--export-policies writes every lane's policy and the host counters; config.json and that
+    file alone restore the same policies (bitwise), and --chunk or another config is refused."""
+    _, policies, host = render.restore_policies(tiny_run)
+    out = tmp_path / "exported" / "policies.npz"
+    out.parent.mkdir()
+    assert render.main(["--workdir", str(tiny_run), "--export-policies", "--out", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out and sorted(p.name for p in out.parent.iterdir()) == [
+        "policies.npz"
+    ]
+    shutil.copy(tiny_run / "config.json", out.parent / "config.json")
+    _, got, got_host = render.restore_policies(out.parent)
+    assert got_host == host
+    for a, b in zip(jax.tree.leaves(got), jax.tree.leaves(policies), strict=True):
+        assert a.dtype == b.dtype
+        np.testing.assert_array_equal(a, b)
+    _, lane_params, _, lane = render.restore_lane(out.parent, TASK, lane=1)
+    np.testing.assert_array_equal(
+        jax.tree.leaves(lane_params)[0], jax.tree.leaves(render.lane_policy(policies, 1))[0]
+    )
+    with pytest.raises(render.RenderError, match="only policies.npz.*drop --chunk"):
+        render.restore_policies(out.parent, chunk=1)
+    sheet = render.render_policy(out.parent, TASK, tmp_path / "s.png", lane="all", steps=STEPS)
+    assert sheet.is_file()
+    cfg = json.loads((tiny_run / "config.json").read_text())
+    cfg["agent"]["policy_torso"] = [8, 8]
+    (out.parent / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(render.RenderError, match="does not fit the policy"):
+        render.restore_policies(out.parent)
+    assert render.main(["--workdir", str(tmp_path / "none"), "--export-policies"]) == 2
+    assert "no config.json" in _one_line_error(capsys)

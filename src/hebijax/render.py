@@ -7,6 +7,9 @@
                                                   # its contact sheet: F frames, tilt and reward
     python -m hebijax.render --workdir DIR --task T --out FILE.png --lane all ...
                                                   # one sheet row per lane that learns T
+    python -m hebijax.render --workdir DIR --export-policies [--chunk C] [--out FILE.npz]
+                                  # every lane's policy in a few MB (DIR/policies.npz): with
+                                  # config.json, a workdir for the videos and probes elsewhere
 
 Shape letters: T control steps rendered, Q = nq (qpos size), H, W image height and width.
 
@@ -155,7 +158,8 @@ def _check_request(
     lane = _check_lane(workdir, cfg, task, lane)
     if steps is not None and (not isinstance(steps, int) or steps < 1):
         raise RenderError(f"--steps={steps!r}: must be an integer >= 1")
-    _kept_chunks(workdir)
+    if not (workdir / POLICY_EXPORT).is_file():
+        _kept_chunks(workdir)
     return lane
 
 
@@ -261,7 +265,9 @@ def _kept_chunks(workdir: pathlib.Path) -> list[int]:
     ckpt = workdir / "checkpoints"
     kept = kept_steps(ckpt)
     if not kept:
-        raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>)")
+        raise RenderError(
+            f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>) and no {POLICY_EXPORT}"
+        )
     return kept
 
 
@@ -285,13 +291,104 @@ def restore_policies(
     workdir: pathlib.Path, chunk: int | None = None, what_if: Sequence[tuple[str, str]] = ()
 ):
     """(Experiment, every lane's policy parameters [E, ...], host counters): `restore_run`
-    reading only the policies (not the replay, most of a checkpoint's bytes)."""
+    reading only the policies (not the replay, most of a checkpoint's bytes). A workdir with
+    no checkpoint but an exported `policies.npz` (`export_policies`: what a device run brings
+    back) is read from that file."""
+    workdir = pathlib.Path(workdir)
+    if (workdir / POLICY_EXPORT).is_file() and not _has_checkpoints(workdir):
+        return _read_exported_policies(workdir, chunk, what_if)
     return _restore(
         workdir,
         chunk,
         what_if,
         lambda ckpt, _, abstract: ckpt.restore_field(abstract, "policy", chunk),
     )
+
+
+# Every lane's policy parameters and the host counters of one checkpoint, a few MB: what a run
+# on a device machine can bring back where its checkpoint (the replay: GBs) cannot.
+POLICY_EXPORT = "policies.npz"
+_HOST_KEY = "__host__"
+
+
+def export_policies(
+    workdir: pathlib.Path, chunk: int | None = None, out: pathlib.Path | None = None
+) -> pathlib.Path:
+    """Write every lane's policy parameters of the checkpoint after `chunk` (None: the latest)
+    and its host counters to `out` (default WORKDIR/policies.npz; written whole, then renamed
+    into place). Copied with config.json into a folder of its own, it is a workdir that
+    `restore_policies`, the videos and the probes read."""
+    import jax
+    import numpy as np
+
+    from hebijax.checkpoint import leaf_keys
+
+    workdir = pathlib.Path(workdir)
+    _, policies, host = restore_policies(workdir, chunk)
+    out = pathlib.Path(out) if out is not None else workdir / POLICY_EXPORT
+    arrays = dict(zip(leaf_keys(policies), map(np.asarray, jax.tree.leaves(policies)), strict=True))
+    tmp = out.with_name(f".{out.name}.tmp.npz")  # np.savez keeps a name ending in .npz
+    np.savez_compressed(tmp, **arrays, **{_HOST_KEY: np.array(json.dumps(host))})
+    os.replace(tmp, out)
+    return out
+
+
+def _has_checkpoints(workdir: pathlib.Path) -> bool:
+    from hebijax.checkpoint import kept_steps
+
+    return bool(kept_steps(workdir / "checkpoints"))
+
+
+def _read_exported_policies(workdir: pathlib.Path, chunk, what_if):
+    """`restore_policies` from WORKDIR/policies.npz; RenderError if `chunk` is asked for (the
+    file holds one checkpoint's) or the file does not fit the policy config.json builds."""
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    from hebijax.checkpoint import leaf_keys
+
+    path = workdir / POLICY_EXPORT
+    with np.load(path) as saved:
+        host = json.loads(str(saved[_HOST_KEY]))
+        if chunk is not None:
+            raise RenderError(
+                f"--workdir={workdir}: holds no checkpoint, only {POLICY_EXPORT} (after chunk "
+                f"{host.get('chunk')}, {host.get('episodes')} episodes); drop --chunk"
+            )
+        exp = _build_experiment(workdir, what_if)
+        abstract = jax.eval_shape(exp.init_state).policy
+        keys, leaves = leaf_keys(abstract), jax.tree.leaves(abstract)
+        bad = [
+            k
+            for k, leaf in zip(keys, leaves, strict=True)
+            if k not in saved or saved[k].shape != leaf.shape
+        ]
+        if bad:
+            raise RenderError(
+                f"--workdir={workdir}: its {POLICY_EXPORT} does not fit the policy this hebijax "
+                f"builds from config.json (leaves {bad[:4]} missing or of other shapes)"
+            )
+        arrays = [jnp.asarray(saved[k], leaf.dtype) for k, leaf in zip(keys, leaves, strict=True)]
+    return exp, jax.tree.unflatten(jax.tree.structure(abstract), arrays), host
+
+
+def _saved_config(workdir: pathlib.Path, what_if):
+    """The run's config.json as a config, with the what-if fields set on it."""
+    from hebijax import configs
+
+    cfg = configs.saved_config(_read_config(workdir))
+    apply_overrides(cfg, what_if)
+    return cfg
+
+
+def _build_experiment(workdir: pathlib.Path, what_if):
+    """The run's Experiment as `hebijax.train` builds it from config.json (and what-if)."""
+    from hebijax import configs
+    from hebijax.experiment import build
+
+    cfg = _saved_config(workdir, what_if)
+    return build(cfg, configs.validate(cfg))
 
 
 def _restore(workdir: pathlib.Path, chunk, what_if, read):
@@ -304,8 +401,7 @@ def _restore(workdir: pathlib.Path, chunk, what_if, read):
     from hebijax.experiment import build
 
     workdir = pathlib.Path(workdir)
-    cfg = configs.saved_config(_read_config(workdir))
-    apply_overrides(cfg, what_if)
+    cfg = _saved_config(workdir, what_if)
     kept = _kept_chunks(workdir)
     if chunk is not None and chunk not in kept:
         raise RenderError(
@@ -634,8 +730,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--task", help="video mode: one of the run's tasks")
     parser.add_argument(
         "--out",
-        required=True,
-        help="output .png (still; with --workdir a contact sheet) or .mp4 (video)",
+        help="output .png (still; with --workdir a contact sheet) or .mp4 (video); with "
+        "--export-policies the .npz (default WORKDIR/policies.npz)",
+    )
+    parser.add_argument(
+        "--export-policies",
+        action="store_true",
+        help="with --workdir: write every lane's policy of the checkpoint (--chunk or the "
+        "latest) to an .npz of a few MB and stop (no OpenGL needed); config.json and that "
+        "file make a workdir the videos and probes read",
     )
     parser.add_argument(
         "--lane",
@@ -658,6 +761,18 @@ def main(argv: list[str] | None = None) -> int:
         help="video mode: sample actions as the actor does (default: the mean action)",
     )
     args = parser.parse_args(argv)
+    if args.export_policies:
+        if args.workdir is None:
+            parser.error("--export-policies needs --workdir DIR (a hebijax.train workdir)")
+        try:
+            path = export_policies(args.workdir, args.chunk, args.out)
+        except ValueError as err:  # RenderError: no checkpoint, unknown chunk, other version
+            print(f"render: error: {str(err).splitlines()[0]}", file=sys.stderr)
+            return 2
+        print(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB)")
+        return 0
+    if args.out is None:
+        parser.error("--out is required (a .png or .mp4)")
     if (args.creature is None) == (args.workdir is None):
         parser.error("give either --creature NAME (a still) or --workdir DIR --task T (a video)")
     if args.workdir is not None and args.task is None:
