@@ -352,6 +352,8 @@ def test_exported_policies_make_a_workdir_the_probes_and_videos_read(tiny_run, t
         render.restore_policies(out.parent, chunk=1)
     sheet = render.render_policy(out.parent, TASK, tmp_path / "s.png", lane="all", steps=STEPS)
     assert sheet.is_file()
+    with pytest.raises(render.RenderError, match="only policies.npz, which holds the policies"):
+        render.restore_run(out.parent)  # the full state (replay, optimisers) is not in it
     cfg = json.loads((tiny_run / "config.json").read_text())
     cfg["agent"]["policy_torso"] = [8, 8]
     (out.parent / "config.json").write_text(json.dumps(cfg))

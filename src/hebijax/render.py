@@ -265,9 +265,12 @@ def _kept_chunks(workdir: pathlib.Path) -> list[int]:
     ckpt = workdir / "checkpoints"
     kept = kept_steps(ckpt)
     if not kept:
-        raise RenderError(
-            f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>) and no {POLICY_EXPORT}"
+        also = (
+            f"only {POLICY_EXPORT}, which holds the policies but not the rest of the state"
+            if (workdir / POLICY_EXPORT).is_file()
+            else f"no {POLICY_EXPORT}"
         )
+        raise RenderError(f"--workdir={workdir}: holds no checkpoint (no {ckpt}/<step>), {also}")
     return kept
 
 
