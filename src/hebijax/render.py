@@ -772,7 +772,7 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as err:  # RenderError: no checkpoint, unknown chunk, other version
             print(f"render: error: {str(err).splitlines()[0]}", file=sys.stderr)
             return 2
-        print(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB)")
+        print(f"wrote {path} ({path.stat().st_size / 2**20:.2f} MiB)")
         return 0
     if args.out is None:
         parser.error("--out is required (a .png or .mp4)")
