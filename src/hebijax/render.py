@@ -359,7 +359,7 @@ def _read_exported_policies(workdir: pathlib.Path, chunk, what_if):
                 f"--workdir={workdir}: holds no checkpoint, only {POLICY_EXPORT} (after chunk "
                 f"{host.get('chunk')}, {host.get('episodes')} episodes); drop --chunk"
             )
-        exp = _build_experiment(workdir, what_if)
+        exp = _build_experiment(_saved_config(workdir, what_if))
         abstract = jax.eval_shape(exp.init_state).policy
         keys, leaves = leaf_keys(abstract), jax.tree.leaves(abstract)
         bad = [
@@ -385,12 +385,11 @@ def _saved_config(workdir: pathlib.Path, what_if):
     return cfg
 
 
-def _build_experiment(workdir: pathlib.Path, what_if):
-    """The run's Experiment as `hebijax.train` builds it from config.json (and what-if)."""
+def _build_experiment(cfg):
+    """The run's Experiment as `hebijax.train` builds it from its (`_saved_config`) config."""
     from hebijax import configs
     from hebijax.experiment import build
 
-    cfg = _saved_config(workdir, what_if)
     return build(cfg, configs.validate(cfg))
 
 
@@ -399,9 +398,7 @@ def _restore(workdir: pathlib.Path, chunk, what_if, read):
     `restore_policies`, with their checks and errors."""
     import jax
 
-    from hebijax import configs
     from hebijax.checkpoint import Checkpointer
-    from hebijax.experiment import build
 
     workdir = pathlib.Path(workdir)
     cfg = _saved_config(workdir, what_if)
@@ -411,7 +408,7 @@ def _restore(workdir: pathlib.Path, chunk, what_if, read):
             f"--workdir={workdir}: no checkpoint after chunk {chunk}; kept: {kept} "
             "(config.log.keep_period_chunks keeps past ones)"
         )
-    exp = build(cfg, configs.validate(cfg))
+    exp = _build_experiment(cfg)
     # read-only: a probe of a live run must not clean up the save the run has in flight
     ckpt = Checkpointer(workdir / "checkpoints", cfg.log.keep_checkpoints, read_only=True)
     try:
