@@ -1,4 +1,4 @@
-# usage: bash benchmarks/gpu_physics_impl.sh [SECONDS]  (device machine, after gpu_warp_stage.sh)
+# usage: [BATCH=12,105,512] bash benchmarks/gpu_physics_impl.sh [SECONDS]  (device machine, after gpu_warp_stage.sh)
 # MJX's JAX vs Warp implementation through the whole hebijax env, same card, same call:
 # benchmarks/physics.py --impl jax,warp for daisy4 at the lane counts that training uses.
 # Brings back $OUT/physics_impl.log and the RESULTS.md section ($OUT/RESULTS_physics_impl.md).
@@ -6,5 +6,5 @@
 export PYTHONPATH=/tmp/site:/tmp/site-warp:$PWD/src PYTHONUNBUFFERED=1
 nvidia-smi -L; python3 -c "import jax, mujoco, warp; print('jax', jax.__version__, 'mujoco', mujoco.__version__, 'warp', warp.__version__)"
 cp benchmarks/RESULTS.md /tmp/RESULTS.before
-cd benchmarks && timeout ${1:-420} python3 physics.py --creatures daisy4 --impl jax,warp --batch 12,105,512 --steps 40 --reps 3 --skip-raw --mjc-steps 2000 2>&1 | grep -v "^Module " | tee $OUT/physics_impl.log
+cd benchmarks && timeout ${1:-420} python3 physics.py --creatures daisy4 --impl jax,warp --batch ${BATCH:-12,105,512} --steps 40 --reps 3 --skip-raw --mjc-steps 2000 2>&1 | grep -v "^Module " | tee $OUT/physics_impl.log
 cd .. && diff /tmp/RESULTS.before benchmarks/RESULTS.md | sed -n 's/^> //p' > $OUT/RESULTS_physics_impl.md
