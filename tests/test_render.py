@@ -8,7 +8,7 @@ import jax
 import numpy as np
 import pytest
 
-from hebijax import render
+from hebijax import configs, render
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TASK = "stand_upright"
@@ -41,9 +41,10 @@ def test_restore_gives_the_trained_latest_checkpoint(restored):
     # tiny: 4 chunks of one episode, a checkpoint after each; the latest is chunk 4.
     assert host["chunk"] == 4 and host["episodes"] == 4
     assert exp.task_names == (TASK,) and exp.num_lanes == 2
-    # 4 episodes x 20 = 80 env steps; one update after each env step once 20 steps (one
-    # episode) are stored: after steps 20, 21, ..., 80 -> 61 updates, so the params are trained.
-    np.testing.assert_array_equal(np.asarray(state.learner_step), [61, 61])
+    # 4 episodes x 20 = 80 env steps; U updates after each env step once 20 steps (one
+    # episode) are stored: after steps 20, 21, ..., 80 -> 61 U, so the params are trained.
+    u = configs.SHIPPED_LEARNER["learner_steps_per_env_step"]
+    np.testing.assert_array_equal(np.asarray(state.learner_step), [61 * u, 61 * u])
 
 
 def test_rollout_is_deterministic_mean_policy_of_the_lane(restored):

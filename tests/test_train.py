@@ -313,7 +313,8 @@ def test_branch_records_its_changes_and_refuses_what_cannot_fit(straight_run, tm
     updates = lambda d: [
         json.loads(x)["lane0/learner/updates"] for x in (d / "metrics.jsonl").open()
     ]
-    assert updates(workdir)[3] == 2 * updates(src)[3]  # chunk 4: U = 2 against the source's 1
+    u_src = configs.SHIPPED_LEARNER["learner_steps_per_env_step"]  # the source's U
+    assert updates(workdir)[3] * u_src == 2 * updates(src)[3]  # chunk 4: U = 2 against u_src
     cases = [
         ([f"--branch_from={src}@1"], "no checkpoint at chunk 1; kept: [2, 3, 4]"),
         ([f"--branch_from={src}@x"], "expected DIR or DIR@CHUNK"),
@@ -599,19 +600,19 @@ TR_ARM = (
 
 
 def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
-    """config.arms "base;tr:...": 2 arms x 1 seed = 2 lanes in one program, the tr lane also
-    at its own U = 2. Both lanes share one key, so episode 1 (before any update:
-    min_replay_steps is one episode) is the same robot run twice; from episode 2 the
-    trust-region lane has learned differently."""
+    """config.arms "seed:...;tr:...": 2 arms x 1 seed = 2 lanes in one program, the seed's
+    plain learner at U = 1 and the trust region at its own U = 2. Both lanes share one key, so
+    episode 1 (before any update: min_replay_steps is one episode) is the same robot run
+    twice; from episode 2 the trust-region lane has learned differently."""
     spec = f"--config={EXPERIMENTS / 'tiny.py'}"
     extra = [x for x in TINY_OVERRIDES if not x.startswith("--config.budget_episodes")]
-    arms = f"--config.arms=base;{TR_ARM},learner_steps_per_env_step=2"  # and its own U
+    arms = f"--config.arms=seed:{configs.SEED_LEARNER_ARM};{TR_ARM},learner_steps_per_env_step=2"
     args = [spec, *extra, "--config.budget_episodes=2", "--config.agent.lane_batching=map", arms]
     assert train.cli([*args, f"--workdir={tmp_path}"]) == 0
     results = json.loads((tmp_path / "results.json").read_text())
-    assert results["meta"]["lane_arms"] == ["base", "tr"]
-    assert list(results["aggregate_by_arm"]) == ["base", "tr"]
-    assert results["aggregate"] == results["aggregate_by_arm"]["base"]
+    assert results["meta"]["lane_arms"] == ["seed", "tr"]
+    assert list(results["aggregate_by_arm"]) == ["seed", "tr"]
+    assert results["aggregate"] == results["aggregate_by_arm"]["seed"]
     assert all(a["num_seeds"] == 1 for a in results["aggregate_by_arm"].values())
     rows = [json.loads(x) for x in (tmp_path / "episodes.jsonl").read_text().splitlines()]
     rewards = {(r["episode"], r["lane"]): [s["reward"] for s in r["sequences"]] for r in rows}
@@ -620,9 +621,9 @@ def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
     from hebijax.render import lanes_of_task, restore_run
 
     exp, state, _ = restore_run(tmp_path)
-    assert exp.num_lanes == 2 and [exp.lane_arm(e) for e in range(2)] == ["base", "tr"]
+    assert exp.num_lanes == 2 and [exp.lane_arm(e) for e in range(2)] == ["seed", "tr"]
     np.testing.assert_array_equal(np.asarray(state.kl_epsilon), [[0, 0], [1, 0.5]])
-    np.testing.assert_array_equal(np.asarray(state.kl_weight)[0], [0, 0])  # base: fixed at 0
+    np.testing.assert_array_equal(np.asarray(state.kl_weight)[0], [0, 0])  # seed: fixed at 0
     assert not np.array_equal(np.asarray(state.kl_weight)[1], [1, 1])  # tr: adapted
     np.testing.assert_array_equal(np.asarray(state.updates_per_step), [1, 2])
     steps = np.asarray(state.learner_step)
@@ -632,7 +633,7 @@ def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
         1,
     ]
     report = (tmp_path / "report.md").read_text()
-    assert "stand_upright (arms: base, tr)" in report  # tiny runs have no Table 1 row
+    assert "stand_upright (arms: seed, tr)" in report  # tiny runs have no Table 1 row
 
 
 @pytest.mark.parametrize(
@@ -642,7 +643,10 @@ def test_arms_run_side_by_side_on_paired_seeds(tmp_path):
         ("x:learning_rate=1", "per-lane agent fields"),
         ("x:policy_kl_mean_weight", "FIELD=NUMBER"),
         ("x y:policy_kl_mean_weight=1", "arm name"),
-        ("x:policy_kl_mean_epsilon=0.1", "config.arms[x].policy_kl_mean_weight"),
+        (
+            "x:policy_kl_mean_weight=0,policy_kl_mean_epsilon=0.1",
+            "config.arms[x].policy_kl_mean_weight",
+        ),
         ("x:learner_steps_per_env_step=0", "config.arms[x].learner_steps_per_env_step"),
     ],
 )
@@ -653,8 +657,23 @@ def test_malformed_arms_name_the_problem(arms, field):
         configs.validate(cfg)
 
 
+def test_shipped_learner_is_the_trust_region_at_u4_and_seed_learner_the_agent_defaults():
+    from hebijax.sacx.agent import AgentConfig, kl_init_row
+
+    cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
+    cfg.arms = f"shipped;seed:{configs.SEED_LEARNER_ARM}"
+    rows = {name: kl_init_row(a).tolist() for name, a in configs.validate(cfg)["arms"]}
+    # kl_init_row: mean, std weights; mean, std epsilons (None -> 0); guard weight, limit;
+    # smoothness weight; U
+    assert rows == {"shipped": [1, 1, 1, 0.5, 0, 3, 0, 4], "seed": [0, 0, 0, 0, 0, 3, 0, 1]}
+    defaults = AgentConfig()
+    assert configs.SEED_LEARNER == {k: getattr(defaults, k) for k in configs.SEED_LEARNER}
+    assert set(configs.SHIPPED_LEARNER) == set(configs.SEED_LEARNER)
+
+
 def test_arms_parse_to_per_lane_rows():
     cfg = load_experiment(str(EXPERIMENTS / "tiny.py"))
+    cfg.agent.update(configs.SEED_LEARNER)  # arms change fields of the agent section as it is
     cfg.arms = (
         f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
         "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5;"

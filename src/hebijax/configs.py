@@ -29,6 +29,25 @@ FAMILIES = (
     "tiny",
 )
 TERRAINS = ("flat", "pedestals")
+# The agent fields where every experiment differs from AgentConfig's defaults (base_config).
+SHIPPED_LEARNER = {
+    "policy_kl_mean_weight": 1.0,
+    "policy_kl_std_weight": 1.0,
+    "policy_kl_mean_epsilon": 1.0,
+    "policy_kl_std_epsilon": 0.5,
+    "learner_steps_per_env_step": 4.0,
+}
+# The same fields at AgentConfig's defaults (the seed's plain SVG(0) at U = 1, tested equal),
+# and as the items of a config.arms arm: "--config.arms=seed:" + SEED_LEARNER_ARM + ";shipped"
+# runs the old learner beside the shipped one on paired seeds.
+SEED_LEARNER = {
+    "policy_kl_mean_weight": 0.0,
+    "policy_kl_std_weight": 0.0,
+    "policy_kl_mean_epsilon": None,
+    "policy_kl_std_epsilon": None,
+    "learner_steps_per_env_step": 1.0,
+}
+SEED_LEARNER_ARM = ",".join(f"{k}={v}" for k, v in SEED_LEARNER.items())
 # AgentConfig fields that are derived from the run (not user settings).
 _AGENT_DERIVED = ("total_env_steps", "obs_offset", "obs_scale")
 
@@ -113,6 +132,12 @@ def base_config() -> ml_collections.ConfigDict:
     c.arms = ""
     c.agent = section_from_dataclass(AgentConfig, exclude=_AGENT_DERIVED)
     c.agent.scheduler = "fixed"
+    # The shipped learner (session 35; docs/results/README.md, "tr_u4"): AgentConfig's own
+    # defaults are the seed's plain SVG(0) at U = 1 (SACX.md); every experiment runs Finding 6's
+    # adapted trust region about the target policy with U = 4 learner updates per env step. It
+    # met session 32's pre-written decision rule on paired GPU seeds (Daisy6, Daisy4, Dog stand;
+    # Daisy4, Dog lift) and on the CPU Daisy3 stand. `--config.arms="u1:..."` runs the old one.
+    c.agent.update(SHIPPED_LEARNER)
     return c
 
 
