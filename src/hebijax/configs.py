@@ -136,7 +136,8 @@ def base_config() -> ml_collections.ConfigDict:
     # defaults are the seed's plain SVG(0) at U = 1 (SACX.md); every experiment runs Finding 6's
     # adapted trust region about the target policy with U = 4 learner updates per env step. It
     # met session 32's pre-written decision rule on paired GPU seeds (Daisy6, Daisy4, Dog stand;
-    # Daisy4, Dog lift) and on the CPU Daisy3 stand. `--config.arms="u1:..."` runs the old one.
+    # Daisy4, Dog lift) and on the CPU Daisy3 stand. An arm "seed:" + SEED_LEARNER_ARM runs the
+    # old one beside it.
     c.agent.update(SHIPPED_LEARNER)
     return c
 
