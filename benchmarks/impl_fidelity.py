@@ -71,6 +71,8 @@ def parse(argv=None):
     p.add_argument("--steps", type=int, default=400, help="control steps T")
     p.add_argument("--policies", default="hold,random", help=f"comma list of {POLICIES}")
     p.add_argument("--seed", type=int, default=0, help="reset and random-action keys")
+    p.add_argument("--terrain", default="flat", help="creatures.load's terrain: flat or pedestals")
+    p.add_argument("--h-max", type=float, default=0.0, help="EnvConfig.h_max (pedestals only)")
     p.add_argument(
         "--matmul-precision",
         default="default",
@@ -243,12 +245,15 @@ def main(argv=None) -> None:
     if args.lanes < 1 or args.steps < 1:
         raise SystemExit("--lanes and --steps must be >= 1")
     try:  # the shipped env (training's default, no randomisation) at this matmul precision
-        config = henv.EnvConfig(matmul_precision=args.matmul_precision)
+        config = henv.EnvConfig(matmul_precision=args.matmul_precision, h_max=args.h_max)
     except ValueError as err:
-        raise SystemExit(f"--matmul-precision: {err}") from None
+        raise SystemExit(f"--matmul-precision / --h-max: {err}") from None
     parts = []
     for name in [c.strip() for c in args.creatures.split(",") if c.strip()]:
-        creature = creatures.load(name)
+        try:
+            creature = creatures.load(name, terrain=args.terrain)
+        except ValueError as err:
+            raise SystemExit(f"--creatures {name!r} / --terrain {args.terrain!r}: {err}") from None
         runs = {}
         for impl in impls:
             runs[impl] = rollouts(creature, impl, config, policies, args)
@@ -259,7 +264,9 @@ def main(argv=None) -> None:
             print(parts[-1], flush=True)
     body = (
         f"B = {args.lanes} lanes reset from the same keys (seed {args.seed}) for every MJX "
-        f"implementation, then T = {args.steps} control steps of `jit(scan(vmap(env.step)))` "
+        f"implementation, on terrain {args.terrain!r} (h_max {args.h_max} m), then T = "
+        f"{args.steps} control steps of "
+        "`jit(scan(vmap(env.step)))` "
         "(10 physics substeps each, the shipped EnvConfig with matmul_precision="
         f"{args.matmul_precision!r}: no randomisation, so under hold "
         "every lane is the same robot) on the same actions: hold = offset 0 (set points at the "

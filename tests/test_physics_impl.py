@@ -47,6 +47,20 @@ def test_missing_warp_is_a_clear_config_error(monkeypatch):
         creatures.with_physics_impl(creatures.load("daisy4"), "warp")
 
 
+def test_warp_refuses_the_pedestal_terrain_with_the_fields_named(monkeypatch):
+    # refused before Warp is looked for: the message is the same with or without it installed
+    monkeypatch.setattr(creatures, "warp_installed", lambda: False)
+    cfg = configs.base_config()
+    cfg.physics_impl, cfg.terrain = "warp", "pedestals"
+    with pytest.raises(
+        ConfigError,
+        match=r"physics_impl='warp' with config\.terrain='pedestals': Warp runs the flat",
+    ):
+        configs.validate(cfg)
+    with pytest.raises(ValueError, match="use 'jax' for terrain 'pedestals'"):
+        creatures.with_physics_impl(creatures.load("daisy4", terrain="pedestals"), "warp")
+
+
 @needs_warp
 def test_warp_buffers_cover_every_candidate_contact_of_every_world():
     c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=3)

@@ -321,6 +321,11 @@ def validate(cfg) -> dict:
     impl = cfg.get("physics_impl", "jax")
     if impl not in creatures.PHYSICS_IMPLS:
         raise ConfigError(f"config.physics_impl={impl!r}: allowed {creatures.PHYSICS_IMPLS}")
+    if impl == "warp" and cfg.terrain != "flat":
+        raise ConfigError(
+            f"config.physics_impl='warp' with config.terrain={cfg.terrain!r}: Warp "
+            f"{creatures.WARP_TERRAIN_LIMIT}"
+        )
     if impl == "warp" and not creatures.warp_installed():
         raise ConfigError(
             f"config.physics_impl='warp' needs NVIDIA Warp: {creatures.WARP_INSTALL_HINT}"

@@ -163,6 +163,14 @@ def with_physics(
 
 # What to do when Warp is asked for and missing: 1.18.0 is the version mujoco-mjx 3.17 asks for.
 WARP_INSTALL_HINT = "pip install warp-lang==1.18.0, or use 'jax'"
+# Measured (session 35, Warp's CPU back end; benchmarks/NOTES.md): through MJX, MuJoCo Warp
+# ignores per-lane changes of the static pedestal geoms' geom_pos (Daisy4 dropped onto pedestals
+# raised by U(0, 0.15 m) sank to the floor in every lane, where JAX's lanes stood on their own
+# heights), and it refuses the pedestal model's mjDSBL_MIDPHASE flag.
+WARP_TERRAIN_LIMIT = (
+    "runs the flat terrain only: MuJoCo Warp through MJX does not see the per-episode pedestal "
+    "positions; use 'jax' for terrain 'pedestals'"
+)
 
 
 def warp_installed() -> bool:
@@ -186,6 +194,8 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
         raise ValueError(f"physics impl {impl!r}: allowed {PHYSICS_IMPLS}")
     if not isinstance(worlds, int) or worlds < 1:
         raise ValueError(f"worlds must be an int >= 1, got {worlds!r}")
+    if impl == "warp" and creature.spec.terrain != "flat":
+        raise ValueError(f"physics impl 'warp': {WARP_TERRAIN_LIMIT}")
     if impl == creature.physics_impl == "jax":
         return creature
     m = creature.mj_model
