@@ -276,6 +276,46 @@ def test_per_seed_table_lists_each_seed_per_arm(tmp_path):
     assert "| b | turn_left | 60 | 25, n.r. | 1 of 2 | 1.0, 0.0 |" in text
 
 
+def test_the_seed_learner_is_one_tag_and_arms_are_tagged_with_their_own_fields(tmp_path):
+    """A run of the learner before session 35 (configs.SEED_LEARNER in its agent section) gets
+    one tag; with arms, each arm is tagged by its own fields: "shipped" sets the shipped
+    learner's five back (no tag), "tr" only the trust region (U still 1)."""
+    from hebijax import configs
+
+    seed = dict(configs.SEED_LEARNER)
+    a = _fake_run(tmp_path, "a", "daisy4", "stand_upright", agent=seed)
+    run = report.load_run(a)
+    assert report.setting_tags(run) == (report.SEED_LEARNER_TAG,)
+    # a run from before the epsilon fields existed: they count as the seed's None, not today's
+    old = {"learner_steps_per_env_step": 1.0, "policy_kl_mean_weight": 0.0}
+    c = _fake_run(tmp_path, "c", "daisy4", "stand_upright", agent=old)
+    assert report.setting_tags(report.load_run(c)) == (report.SEED_LEARNER_TAG,)
+    shipped = ",".join(f"{k}={v}" for k, v in configs.SHIPPED_LEARNER.items())
+    tr = (
+        "tr:policy_kl_mean_weight=1,policy_kl_std_weight=1,"
+        "policy_kl_mean_epsilon=1,policy_kl_std_epsilon=0.5"
+    )
+    b = _fake_run(
+        tmp_path,
+        "b",
+        "daisy4",
+        "stand_upright",
+        lane_arms=["u1", "shipped"],
+        agent=seed | {"obs_16bit": True},
+        arms=f"u1;shipped:{shipped};{tr}",
+    )
+    run = report.load_run(b)
+    assert report.setting_tags(run, "u1") == (report.SEED_LEARNER_TAG, "agent.obs_16bit=True")
+    assert report.setting_tags(run, "shipped") == ("agent.obs_16bit=True",)
+    assert report.setting_tags(run, "tr") == (
+        "agent.learner_steps_per_env_step=1.0",
+        "agent.obs_16bit=True",
+    )
+    text = report.make_report([b], tmp_path / "rep" / "report.md")
+    assert f"| b | stand_upright [u1] [{report.SEED_LEARNER_TAG}] [agent.obs_16bit=True] |" in text
+    assert "| b | stand_upright [shipped] [agent.obs_16bit=True] |" in text
+
+
 def test_a_run_off_its_experiments_defaults_is_tagged_with_the_fields(tmp_path):
     """A single-task run whose config sets agent.obs_16bit=True (single_task.py's default: False)
     and a changed seed (not a setting: untagged) is marked in Table 1 and the per-seed table; a

@@ -146,23 +146,55 @@ def _single_task_default(creature: str, tasks: str) -> dict:
     return json.loads(load_experiment(spec).to_json_best_effort())
 
 
-def setting_tags(run: Run) -> tuple[str, ...]:
-    """``field=value`` for every field where a single-task run's config differs from what
-    ``experiments/single_task.py`` gives its creature and tasks today (a variant, e.g.
-    ``agent.obs_16bit=True``), fields added since the run counting as their defaults. () for other
-    families, or where the experiments folder is not beside the package (an installed wheel)."""
+# One tag for a run (or arm) of the learner every experiment ran before session 35
+# (configs.SEED_LEARNER) instead of one per field.
+SEED_LEARNER_TAG = "seed learner: U = 1, no trust region"
+
+
+def arm_config(config: dict, arm: str) -> dict:
+    """`config` with arm `arm`'s per-lane agent fields (its config.arms items) applied; `config`
+    itself for "" or an arm that sets nothing."""
+    from hebijax import configs
+
+    items = dict(configs.split_arms(config.get("arms", ""))).get(arm, "") if arm else ""
+    agent = dict(config.get("agent") or {})
+    for item in (i.strip() for i in items.split(",") if i.strip()):
+        field, _, value = (x.strip() for x in item.partition("="))
+        agent[field] = None if value == "None" else float(value)
+    return {**config, "agent": agent} if items else config
+
+
+def setting_tags(run: Run, arm: str = "") -> tuple[str, ...]:
+    """``field=value`` for every field where a single-task run's config (with arm `arm`'s fields
+    applied) differs from what ``experiments/single_task.py`` gives its creature and tasks today
+    (a variant, e.g. ``agent.obs_16bit=True``), fields added since the run counting as their
+    defaults (the learner's fields as ``configs.SEED_LEARNER``, what such a run ran); those five
+    fields, all at the seed's values, are one tag,
+    `SEED_LEARNER_TAG`. () for other families, or where the experiments folder is not beside the
+    package (an installed wheel)."""
     spec_file = _EXPERIMENTS / "single_task.py"
     if run.family != "single_task" or not spec_file.exists():
         return ()
     from hebijax import configs
 
     default = _single_task_default(run.creature, "+".join(run.tasks))
-    ours, theirs = configs.flat(configs.with_defaults(run.config, default)), configs.flat(default)
-    return tuple(
-        f"{k}={ours.get(k)!r}"
+    # A learner field missing from a run's full agent section (one that has U, a field since
+    # the first run) was added after the run, which ran AgentConfig's default: the seed's. A
+    # config without them (hand-written) counts as today's defaults throughout.
+    config = dict(run.config)
+    if "learner_steps_per_env_step" in (config.get("agent") or {}):
+        config["agent"] = configs.SEED_LEARNER | dict(config["agent"])
+    config = configs.with_defaults(arm_config(config, arm), default)
+    ours, theirs = configs.flat(config), configs.flat(default)
+    keys = [
+        k
         for k in sorted(set(ours) | set(theirs))
         if ours.get(k) != theirs.get(k) and k.split(".")[0] not in _UNTAGGED_FIELDS
-    )
+    ]
+    seed = {f"agent.{k}": v for k, v in configs.SEED_LEARNER.items()}
+    if set(seed) <= set(keys) and all(ours.get(k) == v for k, v in seed.items()):
+        return (SEED_LEARNER_TAG, *(f"{k}={ours.get(k)!r}" for k in keys if k not in seed))
+    return tuple(f"{k}={ours.get(k)!r}" for k in keys)
 
 
 def _arm_cells(run: Run, task: str, ref) -> list[str]:
@@ -174,7 +206,7 @@ def _arm_cells(run: Run, task: str, ref) -> list[str]:
         if a:
             tags = (
                 ([arm] if arm else [])
-                + list(setting_tags(run))
+                + list(setting_tags(run, arm))
                 + (["branch"] if run.branch is not None else [])
             )
             cells.append(cell(a["episodes_to_threshold"], ref) + "".join(f" [{t}]" for t in tags))
@@ -475,8 +507,8 @@ def table_seeds(runs: Sequence[Run]) -> str:
         "|---|---|---|---|---|---|",
     ]
     for r in runs:
-        settings = "".join(f" [{t}]" for t in setting_tags(r))
         for task, arm, lanes in _cells(r):
+            settings = "".join(f" [{t}]" for t in setting_tags(r, arm))
             per_lane = [r.results["lanes"][lane]["tasks"].get(task) for lane in lanes]
             per_lane = [t for t in per_lane if t]
             if not per_lane:
