@@ -167,11 +167,10 @@ def arm_config(config: dict, arm: str) -> dict:
 def setting_tags(run: Run, arm: str = "") -> tuple[str, ...]:
     """``field=value`` for every field where a single-task run's config (with arm `arm`'s fields
     applied) differs from what ``experiments/single_task.py`` gives its creature and tasks today
-    (a variant, e.g. ``agent.obs_16bit=True``), fields added since the run counting as their
-    defaults (the learner's fields as ``configs.SEED_LEARNER``, what such a run ran); those five
-    fields, all at the seed's values, are one tag,
-    `SEED_LEARNER_TAG`. () for other families, or where the experiments folder is not beside the
-    package (an installed wheel)."""
+    (a variant, e.g. ``agent.obs_16bit=True``). Fields added since the run count as their
+    defaults then: today's, except the learner's five (``configs.SEED_LEARNER``'s, what such a
+    run ran). Those five, all at the seed's values, are one tag, `SEED_LEARNER_TAG`. () for other
+    families, or where the experiments folder is not beside the package (an installed wheel)."""
     spec_file = _EXPERIMENTS / "single_task.py"
     if run.family != "single_task" or not spec_file.exists():
         return ()
