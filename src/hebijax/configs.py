@@ -231,6 +231,11 @@ def split_arms(text: str) -> list[tuple[str, str]]:
     return [(name.strip(), items) for name, _, items in parts]
 
 
+def arm_value(value: str) -> float | None:
+    """One config.arms item's value: "None" or a number (ValueError otherwise)."""
+    return None if value == "None" else float(value)
+
+
 def parse_arms(text: str, agent_cfg) -> tuple[tuple[str, typing.Any], ...]:
     """config.arms "base;tr:f=v,..." -> ((name, AgentConfig), ...) with each arm's fields
     replaced in `agent_cfg` and validated; () for "". ConfigError names the bad part."""
@@ -253,7 +258,7 @@ def parse_arms(text: str, agent_cfg) -> tuple[tuple[str, typing.Any], ...]:
                     f"the per-lane agent fields {list(PER_LANE_FIELDS)}"
                 )
             try:
-                values[field] = None if value == "None" else float(value)
+                values[field] = arm_value(value)
             except ValueError:
                 sep = ""
             if not sep:

@@ -160,7 +160,7 @@ def arm_config(config: dict, arm: str) -> dict:
     agent = dict(config.get("agent") or {})
     for item in (i.strip() for i in items.split(",") if i.strip()):
         field, _, value = (x.strip() for x in item.partition("="))
-        agent[field] = None if value == "None" else float(value)
+        agent[field] = configs.arm_value(value)
     return {**config, "agent": agent} if items else config
 
 
