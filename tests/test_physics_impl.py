@@ -22,13 +22,38 @@ def test_physics_impl_is_validated_with_the_allowed_values():
     cfg = configs.base_config()
     cfg.physics_impl = "cuda"
     with pytest.raises(
-        ConfigError, match=r"config\.physics_impl='cuda': allowed \('jax', 'warp'\)"
+        ConfigError, match=r"config\.physics_impl='cuda': allowed \('jax', 'warp', 'auto'\)"
     ):
         configs.validate(cfg)
-    with pytest.raises(ValueError, match=r"physics impl 'cpp': allowed \('jax', 'warp'\)"):
+    with pytest.raises(ValueError, match=r"physics impl 'cpp': allowed \('jax', 'warp', 'auto'\)"):
         creatures.with_physics_impl(creatures.load("daisy4"), "cpp")
     with pytest.raises(ValueError, match="worlds must be an int >= 1, got 0"):
         creatures.with_physics_impl(creatures.load("daisy4"), "jax", worlds=0)
+
+
+def test_auto_picks_warp_only_on_a_cuda_gpu_with_warp_and_the_flat_terrain(monkeypatch):
+    resolve = creatures.resolve_physics_impl
+    assert resolve("jax") == "jax" and resolve("warp", "pedestals") == "warp"  # named: as named
+    assert resolve("auto") == resolve("auto", "pedestals") == "jax"  # this CPU
+    monkeypatch.setattr(creatures, "cuda_gpu", lambda: True)
+    monkeypatch.setattr(creatures, "warp_installed", lambda: True)
+    assert resolve("auto") == "warp"
+    assert resolve("auto", "pedestals") == "jax"  # Warp does not see the pedestals
+    monkeypatch.setattr(creatures, "warp_installed", lambda: False)
+    assert resolve("auto") == "jax"  # a GPU without warp-lang
+    with pytest.raises(ValueError, match=r"physics impl 'Auto': allowed \('jax', 'warp', 'auto'\)"):
+        resolve("Auto")
+
+
+def test_the_default_auto_builds_jax_here():
+    from hebijax import train
+
+    cfg = configs.base_config()
+    assert cfg.physics_impl == "auto"
+    exp = experiment.build(cfg, configs.validate(cfg))
+    assert exp.creature.physics_impl == "jax" and train.physics_impl(cfg) == "jax"
+    assert not creatures.cuda_gpu()  # CI's CPU; the GPU branch is the monkeypatched test above
+    # (test_train.test_tiny_run_writes_every_artifact: results.json records the "jax" that ran)
 
 
 def test_jax_impl_is_the_shipped_creature_itself():

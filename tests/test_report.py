@@ -16,7 +16,15 @@ def _episode_row(lane: int, r: SequenceRecord) -> dict:
 
 
 def _fake_run(
-    root, name, creature, task, family="single_task", reach_at=30, lane_arms=None, **extra
+    root,
+    name,
+    creature,
+    task,
+    family="single_task",
+    reach_at=30,
+    lane_arms=None,
+    meta_extra=None,
+    **extra,
 ):
     run_dir = root / name
     run_dir.mkdir()
@@ -38,6 +46,7 @@ def _fake_run(
         lanes.append(evaluate.lane_results(recs, [task]))
         lines += [json.dumps(_episode_row(lane, r)) for r in recs]
     meta = {"creature": creature} | ({"lane_arms": lane_arms} if lane_arms else {})
+    meta |= meta_extra or {}
     evaluate.write_results(run_dir / "results.json", lanes, meta)
     (run_dir / "episodes.jsonl").write_text("\n".join(lines) + "\n")
     return run_dir
@@ -331,6 +340,24 @@ def test_a_run_off_its_experiments_defaults_is_tagged_with_the_fields(tmp_path):
     assert "| b | stand_upright | 60 | 25, 25 |" in text
     assert "| a | daisy4 | stand_upright | `agent.obs_16bit=True` | 2 | 60 |" in text  # Runs
     assert "| b | daisy4 | stand_upright | — | 2 | 60 |" in text
+
+
+def test_the_physics_is_tagged_by_the_implementation_that_ran(tmp_path):
+    """Warp runs carry a tag whether they named it or got it from "auto" (results.json's
+    record); MJX's JAX physics, named, resolved from "auto" or from before the field, none."""
+
+    def tags(name, impl, ran=None):
+        meta = {"physics_impl": ran} if ran else None
+        run = _fake_run(
+            tmp_path, name, "daisy4", "stand_upright", meta_extra=meta, physics_impl=impl
+        )
+        return report.setting_tags(report.load_run(run))
+
+    assert tags("jax", "jax") == tags("auto_jax", "auto", "jax") == ()
+    assert tags("warp", "warp") == tags("auto_warp", "auto", "warp") == ("physics_impl='warp'",)
+    assert (
+        report.setting_tags(report.load_run(_fake_run(tmp_path, "old", "dog", "lift_foot_1"))) == ()
+    )
 
 
 def test_runs_that_share_a_folder_name_get_their_own_labels_and_plots(tmp_path):

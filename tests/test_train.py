@@ -193,7 +193,26 @@ def test_tiny_run_writes_every_artifact(straight_run):
     assert all(np.diff(ckpt_s) > 0)
     results = json.loads((straight_run / "results.json").read_text())
     assert len(results["lanes"]) == 2 and results["aggregate"]["num_episodes"] == 4
+    assert results["meta"]["physics_impl"] == "jax"  # the default "auto", resolved on a CPU
     assert list(straight_run.glob("tb/events.out.tfevents.*"))
+
+
+@STRAIGHT
+def test_checkpoints_keep_the_physics_they_hold_and_refuse_another(straight_run):
+    ckpt = Checkpointer(straight_run / "checkpoints", 3, read_only=True)
+    assert ckpt.restore_host(4)["physics_impl"] == "jax"  # "auto" resolved on this CPU
+    ckpt.close()
+    cfg = load_experiment(TINY.removeprefix("--config="))
+    assert cfg.physics_impl == "auto"
+    train._check_physics_impl("jax", cfg)
+    train._check_physics_impl(None, cfg)  # a checkpoint from before it was kept
+    # a checkpoint of Warp physics (an "auto" run from a GPU) resumed here is refused, said why
+    with pytest.raises(
+        train.ConfigError,
+        match=r"config\.physics_impl='auto' steps 'jax' physics here, but the checkpoint holds "
+        r"'warp' physics state .* resume on a machine where it resolves to 'warp'",
+    ):
+        train._check_physics_impl("warp", cfg)
 
 
 def assert_same_run(reference: pathlib.Path, workdir: pathlib.Path) -> None:

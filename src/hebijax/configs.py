@@ -118,10 +118,13 @@ def base_config() -> ml_collections.ConfigDict:
     # (e.g. "ls_iterations=4"). env.n_substeps != 10 also changes the physics step to
     # env.control_dt / env.n_substeps (e.g. 5 substeps = 5 ms). benchmarks/NOTES.md.
     c.physics_opt = ""
-    # The MJX implementation that steps the physics: "jax" (MJX's own; every platform, the
-    # shipped default) or "warp" (MuJoCo Warp through MJX: needs the warp-lang package; its
-    # kernels are written for NVIDIA GPUs). Same model and env; benchmarks/NOTES.md compares them.
-    c.physics_impl = "jax"
+    # The MJX implementation that steps the physics: "jax" (MJX's own; every platform), "warp"
+    # (MuJoCo Warp through MJX: needs the warp-lang package; its kernels are written for NVIDIA
+    # GPUs; flat terrain only) or "auto", the default: "warp" on an NVIDIA GPU with warp-lang
+    # installed and the flat terrain, else "jax" (`creatures.resolve_physics_impl`; results.json
+    # records the one that ran). Same model and env, physics equal to 1e-5 in lane means;
+    # benchmarks/NOTES.md and RESULTS.md compare them.
+    c.physics_impl = "auto"
     # Hyper-parameter arms side by side in one program, each with all the run's lanes (same
     # seeds, so arm lanes are paired): "name:field=value,...;name2:..." over the per-lane agent
     # fields (agent.PER_LANE_FIELDS: the trust region, the saturation guard, the smoothness
@@ -324,8 +327,8 @@ def validate(cfg) -> dict:
     creature = creatures.load(cfg.creature, terrain=cfg.terrain)
     creature = _with_action_ranges(creature, cfg.action_ranges)
     impl = cfg.get("physics_impl", "jax")
-    if impl not in creatures.PHYSICS_IMPLS:
-        raise ConfigError(f"config.physics_impl={impl!r}: allowed {creatures.PHYSICS_IMPLS}")
+    if impl not in creatures.PHYSICS_IMPL_CHOICES:
+        raise ConfigError(f"config.physics_impl={impl!r}: allowed {creatures.PHYSICS_IMPL_CHOICES}")
     if impl == "warp" and cfg.terrain != "flat":
         raise ConfigError(
             f"config.physics_impl='warp' with config.terrain={cfg.terrain!r}: Warp "

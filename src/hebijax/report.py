@@ -169,7 +169,8 @@ def setting_tags(run: Run, arm: str = "") -> tuple[str, ...]:
     applied) differs from what ``experiments/single_task.py`` gives its creature and tasks today
     (a variant, e.g. ``agent.obs_16bit=True``). Fields added since the run count as their
     defaults then: today's, except the learner's five (``configs.SEED_LEARNER``'s, what such a
-    run ran). Those five, all at the seed's values, are one tag, `SEED_LEARNER_TAG`. () for other
+    run ran). Those five, all at the seed's values, are one tag, `SEED_LEARNER_TAG`. The physics
+    is tagged by the implementation that ran, where it is not MJX's JAX one. () for other
     families, or where the experiments folder is not beside the package (an installed wheel)."""
     spec_file = _EXPERIMENTS / "single_task.py"
     if run.family != "single_task" or not spec_file.exists():
@@ -184,6 +185,9 @@ def setting_tags(run: Run, arm: str = "") -> tuple[str, ...]:
     if "learner_steps_per_env_step" in (config.get("agent") or {}):
         config["agent"] = configs.SEED_LEARNER | dict(config["agent"])
     config = configs.with_defaults(arm_config(config, arm), default)
+    # The physics that ran, against MJX's JAX physics of every run before "auto" (Warp's equals
+    # it; a tag says which ran, not a different setting).
+    config["physics_impl"], default["physics_impl"] = ran_physics_impl(run), "jax"
     ours, theirs = configs.flat(config), configs.flat(default)
     keys = [
         k
@@ -194,6 +198,13 @@ def setting_tags(run: Run, arm: str = "") -> tuple[str, ...]:
     if set(seed) <= set(keys) and all(ours.get(k) == v for k, v in seed.items()):
         return (SEED_LEARNER_TAG, *(f"{k}={ours.get(k)!r}" for k in keys if k not in seed))
     return tuple(f"{k}={ours.get(k)!r}" for k in keys)
+
+
+def ran_physics_impl(run: Run) -> str:
+    """The MJX implementation a run stepped: results.json's record (since "auto"), else its
+    config's choice ("jax" before the field)."""
+    meta = run.results.get("meta", {})
+    return meta.get("physics_impl") or run.config.get("physics_impl", "jax")
 
 
 def _arm_cells(run: Run, task: str, ref) -> list[str]:

@@ -45,7 +45,7 @@ from collections.abc import Sequence
 import jax
 import numpy as np
 
-from hebijax import configs, evaluate, sharding
+from hebijax import configs, creatures, evaluate, sharding
 from hebijax.checkpoint import Checkpointer, kept_steps
 from hebijax.config import (
     ConfigError,
@@ -271,8 +271,17 @@ def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg,
         "wall_time_s": host["wall_s"],
         "device": str(jax.devices()[0]),
         "jax": jax.__version__,
+        "physics_impl": physics_impl(cfg),
     }
     return evaluate.write_results(workdir / "results.json", lanes, meta)
+
+
+def physics_impl(cfg) -> str:
+    """The MJX implementation a run of `cfg` steps here: "jax" or "warp" ("auto" resolved by
+    `creatures.resolve_physics_impl`; a config from before the field ran "jax")."""
+    return creatures.resolve_physics_impl(
+        cfg.get("physics_impl", "jax"), cfg.get("terrain", "flat")
+    )
 
 
 def _progress(total: int, initial: int, enabled: bool = True):
@@ -297,13 +306,34 @@ def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
     }
 
 
+def saved_host(host: dict, cfg) -> dict:
+    """The host item a checkpoint keeps: the counters, the budget its shapes are for, and the
+    physics implementation its state is of (a Warp state does not restore into a JAX one)."""
+    return host | {"budget_episodes": cfg.budget_episodes, "physics_impl": physics_impl(cfg)}
+
+
+def _check_physics_impl(saved: str | None, cfg) -> None:
+    """ConfigError when checkpoint physics `saved` (None: before it was kept) is not what the
+    config resolves to here, e.g. an "auto" run from a GPU resumed on a CPU."""
+    here = physics_impl(cfg)
+    if saved is not None and saved != here:
+        raise ConfigError(
+            f"config.physics_impl={cfg.get('physics_impl', 'jax')!r} steps {here!r} physics "
+            f"here, but the checkpoint holds {saved!r} physics state (the two do not restore "
+            f"into each other): resume on a machine where it resolves to {saved!r} ('auto' is "
+            "'warp' on an NVIDIA GPU with warp-lang installed, 'jax' elsewhere)"
+        )
+
+
 def restore_run_state(
     ckpt, exp: Experiment, cfg, previous_budget, primary: bool, step: int | None = None
 ):
     """(state, host) of checkpoint `step` (default: the latest). A checkpoint of a smaller
     budget (its host item says which; older ones: the budget config.json held) is restored in
     that budget's shapes and its replay grown to this budget's (`Experiment.grow_replay`)."""
-    saved = ckpt.restore_host(step).get("budget_episodes", previous_budget or cfg.budget_episodes)
+    saved_host_item = ckpt.restore_host(step)
+    _check_physics_impl(saved_host_item.get("physics_impl"), cfg)
+    saved = saved_host_item.get("budget_episodes", previous_budget or cfg.budget_episodes)
     source = exp if saved == cfg.budget_episodes else exp.with_budget(saved)
     grows = source.replay_segments() != exp.replay_segments()
     if grows and jax.process_count() > 1:
@@ -316,7 +346,7 @@ def restore_run_state(
         abstract = sharding.abstract_sharded(abstract, exp.mesh)
         barrier("restore")  # orbax's own syncs are collectives too
     state, host = ckpt.restore(abstract, step, fill=source.init_state)
-    host = {k: v for k, v in host.items() if k != "budget_episodes"}
+    host = {k: v for k, v in host.items() if k not in ("budget_episodes", "physics_impl")}
     if grows:
         state = exp.grow_replay(state)
     state = exp.place(state)
@@ -465,15 +495,18 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     On several processes every one runs this loop in lock step (the chunk, the gathers of its
     records, the stop vote and the checkpoint saves are collectives); only process 0 writes."""
     primary = is_primary()
-    if jax.process_count() > 1 and cfg.get("physics_impl", "jax") != "jax":
+    impl = physics_impl(cfg)
+    if jax.process_count() > 1 and impl != "jax":
         raise ConfigError(
             f"config.physics_impl={cfg.physics_impl!r} runs in one process only (not built for "
-            f"{jax.process_count()}); use 'jax'"
+            f"{jax.process_count()}); use 'jax' or 'auto'"
         )
+    if primary and cfg.get("physics_impl") == "auto":
+        print(f"hebijax.train: physics_impl 'auto' -> {impl!r}", file=sys.stderr)
     exp = build(cfg, built | {"creature": process_local_creature(built["creature"])})
     previous_budget = prepare_workdir(workdir, cfg, write=False)  # every process alike
     # Warp's kernels are FFI calls registered at run time: not trusted to a cached program.
-    cache = enable_compile_cache() if cfg.get("physics_impl", "jax") == "jax" else None
+    cache = enable_compile_cache() if impl == "jax" else None
     if cache and primary:
         print(
             f"hebijax.train: compile cache {cache} (off: JAX_COMPILATION_CACHE_DIR=)",
@@ -502,7 +535,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     elif branch is not None:
         state, host, record = branch
         write_branch_files(workdir, record)
-        ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
+        ckpt.save(host["chunk"], state, saved_host(host, cfg))
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
     rows = load_episode_rows(workdir, host["episodes"]) if primary else []
@@ -538,7 +571,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         last = host["chunk"] == total_chunks
         if last or stopped or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
             start = time.time()
-            ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
+            ckpt.save(host["chunk"], state, saved_host(host, cfg))
             host = _add_seconds(host, "host_ckpt_s", start)
             saved_at = host["chunk"]
         if primary:
@@ -547,7 +580,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         pacer.wait(exp.chunk_steps)
     bar.close()
     if stopped is not None and saved_at != host["chunk"]:
-        ckpt.save(host["chunk"], state, host | {"budget_episodes": cfg.budget_episodes})
+        ckpt.save(host["chunk"], state, saved_host(host, cfg))
     ckpt.close()
     if tb is not None:
         tb.close()

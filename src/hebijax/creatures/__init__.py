@@ -37,9 +37,12 @@ __all__ = [
     "with_action_range",
     "with_physics",
     "with_physics_impl",
+    "resolve_physics_impl",
 ]
 
 PHYSICS_IMPLS = ("jax", "warp")
+# What config.physics_impl may name: an implementation, or "auto" (`resolve_physics_impl`).
+PHYSICS_IMPL_CHOICES = (*PHYSICS_IMPLS, "auto")
 
 _DESIGNS: dict[str, Callable[[], Design]] = {
     "daisy6": lambda: zoo.daisy("daisy6", ("lf", "rf", "lm", "rm", "lb", "rb")),
@@ -180,9 +183,36 @@ def warp_installed() -> bool:
     return bool(mjx_warp.WARP_INSTALLED)
 
 
+def cuda_gpu() -> bool:
+    """Whether JAX's default device here is an NVIDIA (CUDA) GPU, the platform of Warp's kernels."""
+    import jax
+
+    device = jax.devices()[0]
+    return device.platform == "gpu" and "cuda" in device.client.platform_version.lower()
+
+
+def resolve_physics_impl(impl: str, terrain: str = "flat") -> str:
+    """The MJX implementation that `impl` names on this machine. "jax" and "warp" name
+    themselves; "auto" is "warp" where it runs and was measured faster (an NVIDIA GPU with
+    warp-lang installed, one process, the flat terrain: 2.4-2.7x MJX's JAX implementation in
+    env steps/s for Daisy4 at 12-512 lanes on an H200, lane means equal to 1e-5 on an H100;
+    about 1.7x per training episode; benchmarks/RESULTS.md), else "jax" (every CPU, and the
+    pedestal terrain, which Warp does not see: `WARP_TERRAIN_LIMIT`). ValueError names an
+    unknown impl."""
+    if impl not in PHYSICS_IMPL_CHOICES:
+        raise ValueError(f"physics impl {impl!r}: allowed {PHYSICS_IMPL_CHOICES}")
+    if impl != "auto":
+        return impl
+    import jax
+
+    runs = terrain == "flat" and jax.process_count() == 1 and cuda_gpu() and warp_installed()
+    return "warp" if runs else "jax"
+
+
 def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creature:
-    """The creature on MJX implementation `impl` ("jax" or "warp"), for up to `worlds` robots
-    stepped side by side in one program (vmapped lanes).
+    """The creature on MJX implementation `impl` ("jax", "warp", or "auto":
+    `resolve_physics_impl`), for up to `worlds` robots stepped side by side in one program
+    (vmapped lanes).
 
     Warp needs its buffers sized up front: per world the larger of the JAX implementation's
     contact and constraint-row counts (every candidate contact of the model, so no overflow) and
@@ -190,8 +220,7 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
     `creature` itself for "jax" on a JAX model. ValueError names an unknown impl; RuntimeError
     says how to install Warp when it is missing.
     """
-    if impl not in PHYSICS_IMPLS:
-        raise ValueError(f"physics impl {impl!r}: allowed {PHYSICS_IMPLS}")
+    impl = resolve_physics_impl(impl, creature.spec.terrain)
     if not isinstance(worlds, int) or worlds < 1:
         raise ValueError(f"worlds must be an int >= 1, got {worlds!r}")
     if impl == "warp" and creature.spec.terrain != "flat":
