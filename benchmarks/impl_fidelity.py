@@ -155,7 +155,10 @@ def rollouts(creature, impl: str, config, policies, args):
     if impl == "warp" and args.warp_cpu and jax.default_backend() != "gpu":
         if not creatures.warp_installed():
             return f"not run: {creatures.WARP_INSTALL_HINT}"
-        creature, why = creatures.with_physics_impl(creature, impl, worlds=b), ""
+        try:
+            creature, why = creatures.with_physics_impl(creature, impl, worlds=b), ""
+        except ValueError as err:  # the pedestal terrain: refused, as on the GPU path
+            return f"not run: {err}"
     else:
         creature, why = physics.sized_for(creature, impl, b)
     if why:
