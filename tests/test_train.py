@@ -271,6 +271,61 @@ def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, caps
     assert "a budget may grow on resume, not shrink" in capsys.readouterr().err
 
 
+def _results(*met):
+    """A results.json of lanes whose all-task thresholds were met at `met` (None: not yet)."""
+    return {"lanes": [{"all_tasks_episodes": e} for e in met]}
+
+
+def test_met_stop_episode_counts_from_the_last_lane_to_meet():
+    assert train.met_stop_episode(_results(12, 10, 15), 2) == 17  # max(12, 10, 15) + 2
+    assert train.met_stop_episode(_results(12, 10, 15), 0) == 15
+    assert train.met_stop_episode(_results(12, None, 15), 2) is None  # a lane has not met
+    assert train.met_stop_episode(_results(12, 10, 15), -1) is None  # off
+    assert train.met_stop_episode(None, 2) is None  # no results yet
+    assert train.met_stop_episode(_results(), 0) is None
+
+
+def test_stop_after_met_is_validated():
+    cfg = configs.base_config()
+    assert cfg.stop_after_met == -1  # off: runs go to their budget
+    cfg.stop_after_met = -2
+    with pytest.raises(
+        configs.ConfigError, match=r"config\.stop_after_met=-2: must be an integer >= -1"
+    ):
+        configs.validate(cfg)
+
+
+@STRAIGHT
+def test_a_run_ended_by_stop_after_met_resumes_on_to_the_straight_run(
+    straight_run, tmp_path, capsys, monkeypatch
+):
+    """stop_after_met ends a run once met_stop_episode says so (here patched to episode 2, as
+    if every lane had met its thresholds at 2 with stop_after_met=0): finished, report written,
+    its rerun trains nothing, and with --config.stop_after_met=-1 it resumes to the budget,
+    bitwise the run that never stopped."""
+    workdir = tmp_path / "met"
+    calls = []
+
+    def met_at_2(results, stop_after_met):
+        calls.append(stop_after_met)
+        return 2 if stop_after_met >= 0 and results else None
+
+    monkeypatch.setattr(train, "met_stop_episode", met_at_2)
+    args = [TINY, "--config.stop_after_met=0", f"--workdir={workdir}"]
+    assert train.cli(args) == 0
+    err = capsys.readouterr().err
+    assert "every lane met its tasks' thresholds by episode 2; the run ends at 2 episodes" in err
+    assert "--config.stop_after_met=-1 on the same command runs it on to the budget" in err
+    assert (workdir / "report.md").exists()
+    rows = (workdir / "episodes.jsonl").read_text().splitlines()
+    assert max(json.loads(r)["episode"] for r in rows) == 2
+    assert train.cli(args) == 0  # the same command again: ends before any chunk
+    assert "the run ends at 2 episodes" in capsys.readouterr().err
+    assert calls and set(calls) == {0}
+    assert train.cli([TINY, "--config.stop_after_met=-1", f"--workdir={workdir}"]) == 0
+    assert_same_run(straight_run, workdir)
+
+
 @STRAIGHT
 def test_workdir_of_another_config_is_refused(straight_run, capsys):
     assert train.cli([TINY, "--config.seed=5", f"--workdir={straight_run}"]) == 2

@@ -95,6 +95,10 @@ def base_config() -> ml_collections.ConfigDict:
     # scheduler, one intention per lane), all cells side by side in one program.
     c.task_per_lane = False
     c.budget_episodes = 60
+    # >= 0: end the run this many episodes after every lane has met all its tasks' thresholds
+    # (hebijax.evaluate with config.eval; the episodes-to-threshold of a Table 1 cell is known
+    # then) instead of at the budget; -1: run to the budget. A resume may change it.
+    c.stop_after_met = -1
     c.chunk_episodes = 1  # episodes per jitted chunk (host work happens between chunks)
     c.realtime = False  # sleep the host loop to 25 ms per control step (demos, hardware)
     c.eval = ml_collections.ConfigDict({"window": 10, "success_rate": 0.5})
@@ -308,6 +312,7 @@ def validate(cfg) -> dict:
         raise ConfigError(f"config.terrain={cfg.terrain!r}: allowed {TERRAINS}")
     for name in ("num_seeds", "budget_episodes", "chunk_episodes"):
         _int_at_least(cfg, name)
+    _int_at_least(cfg, "stop_after_met", -1)
     if cfg.seed < 0:
         raise ConfigError(f"config.seed={cfg.seed!r}: must be >= 0")
     if not 0 < cfg.h_lift <= 1.0:

@@ -61,7 +61,10 @@ from hebijax.sacx.agent import WallClockPacer
 CONTROL_DT_S = 0.025
 RECORD_KEYS = ("rewards", "intention", "step_in_episode", "episode", "info")
 # Fields a resumed run may change; budget_episodes may also grow (the replay grows with it).
-RESUMABLE_CHANGES = {"log", "realtime"}
+RESUMABLE_CHANGES = {"log", "realtime", "stop_after_met"}
+# The stop reason of a run ended by config.stop_after_met (every lane met its thresholds).
+MET = "thresholds met"
+_MET_CODE = 1000  # its code in the stop vote, beside the signal numbers
 DEFAULT_COMPILE_CACHE = pathlib.Path.home() / ".cache" / "hebijax" / "jax"
 
 
@@ -83,10 +86,12 @@ def enable_compile_cache() -> str | None:
 
 
 class StopRequested:
-    """SIGINT/SIGTERM set a flag; the host loop stops after the chunk in flight."""
+    """SIGINT/SIGTERM set a flag; the host loop stops after the chunk in flight. Process 0 also
+    sets `met` when config.stop_after_met ends the run (only it holds the episode records)."""
 
     def __init__(self):
         self.signal: str | None = None
+        self.met = False
 
     def __call__(self, signum, _frame):
         self.signal = signal.Signals(signum).name
@@ -96,20 +101,23 @@ class StopRequested:
         signal.signal(signal.SIGTERM, self)
 
     def agreed(self, point: str) -> str | None:
-        """The stop every process acts on: the signal of the first process that got one.
+        """The stop every process acts on: the signal of the first process that got one, else
+        `MET` where a process set `met`, else None.
 
-        One process: its own flag. Several: a collective that every process calls at the same
+        One process: its own flags. Several: a collective that every process calls at the same
         `point` (a unique name), so all stop after the same chunk and none waits alone in a
         checkpoint save."""
         if jax.process_count() == 1:
-            return self.signal
+            return self.signal or (MET if self.met else None)
         from jax.experimental import multihost_utils
 
         barrier(f"stop-vote:{point}")
-        mine = np.int32(0 if self.signal is None else signal.Signals[self.signal].value)
-        every = np.asarray(multihost_utils.process_allgather(mine)).reshape(-1)
-        got = [int(v) for v in every if v]
-        return signal.Signals(got[0]).name if got else None
+        code = signal.Signals[self.signal].value if self.signal else _MET_CODE if self.met else 0
+        every = np.asarray(multihost_utils.process_allgather(np.int32(code))).reshape(-1)
+        got = [int(v) for v in every if v and v != _MET_CODE]
+        if got:
+            return signal.Signals(got[0]).name
+        return MET if _MET_CODE in every else None
 
 
 def is_primary() -> bool:
@@ -282,6 +290,18 @@ def physics_impl(cfg) -> str:
     return creatures.resolve_physics_impl(
         cfg.get("physics_impl", "jax"), cfg.get("terrain", "flat")
     )
+
+
+def met_stop_episode(results: dict | None, stop_after_met: int) -> int | None:
+    """The episode count at which config.stop_after_met ends a run whose results.json is
+    `results`: stop_after_met episodes after the one by which every lane had met all its tasks'
+    thresholds. None when it is off (-1), before any results, or while a lane has not."""
+    if stop_after_met < 0 or not results:
+        return None
+    met = [lane["all_tasks_episodes"] for lane in results["lanes"]]
+    if not met or any(e is None for e in met):
+        return None
+    return max(met) + stop_after_met
 
 
 def _progress(total: int, initial: int, enabled: bool = True):
@@ -501,10 +521,10 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
             f"config.physics_impl={cfg.physics_impl!r} runs in one process only (not built for "
             f"{jax.process_count()}); use 'jax' or 'auto'"
         )
-    if primary and cfg.get("physics_impl") == "auto":
-        print(f"hebijax.train: physics_impl 'auto' -> {impl!r}", file=sys.stderr)
     exp = build(cfg, built | {"creature": process_local_creature(built["creature"])})
     previous_budget = prepare_workdir(workdir, cfg, write=False)  # every process alike
+    if primary and cfg.get("physics_impl") == "auto":
+        print(f"hebijax.train: physics_impl 'auto' -> {impl!r}", file=sys.stderr)
     # Warp's kernels are FFI calls registered at run time: not trusted to a cached program.
     cache = enable_compile_cache() if impl == "jax" else None
     if cache and primary:
@@ -539,6 +559,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
     rows = load_episode_rows(workdir, host["episodes"]) if primary else []
+    results = write_results(workdir, exp, rows, cfg, host) if primary and rows else None
     tb = None
     if cfg.log.tensorboard and primary:
         from tensorboardX import SummaryWriter
@@ -550,7 +571,10 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     bar = _progress(total_chunks * cfg.chunk_episodes, host["episodes"], enabled=primary)
     saved_at = ckpt.latest_step()
     stopped = None
+    after_met, end = cfg.get("stop_after_met", -1), None
     while host["chunk"] < total_chunks:
+        end = met_stop_episode(results, after_met)
+        stop.met = end is not None and host["episodes"] >= end
         stopped = stop.agreed(f"before-chunk{host['chunk']}")
         if stopped is not None:
             break
@@ -586,7 +610,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         tb.close()
     if not primary:
         return 0
-    return _finish(workdir, stopped, host)
+    return _finish(workdir, stopped, host, None if end is None else end - after_met)
 
 
 def _add_seconds(host: dict, name: str, start: float) -> dict:
@@ -629,10 +653,21 @@ def _log_chunk(workdir: pathlib.Path, exp: Experiment, cfg, fetched, rows, host,
     return results
 
 
-def _finish(workdir: pathlib.Path, stopped_by: str | None, host: dict) -> int:
+def _finish(
+    workdir: pathlib.Path, stopped_by: str | None, host: dict, met: int | None = None
+) -> int:
+    """The run's closing lines (and report, unless a signal stopped it); `met`: the episode by
+    which every lane had met its thresholds, for a run that stop_after_met ended."""
     from hebijax import report
 
-    if stopped_by is not None:
+    if stopped_by == MET:
+        print(
+            f"hebijax.train: every lane met its tasks' thresholds by episode {met}; the run "
+            f"ends at {host['episodes']} episodes (config.stop_after_met); "
+            "--config.stop_after_met=-1 on the same command runs it on to the budget",
+            file=sys.stderr,
+        )
+    elif stopped_by is not None:
         print(
             f"hebijax.train: {stopped_by}: checkpoint written at chunk {host['chunk']} "
             f"({host['episodes']} episodes); rerun the same command to resume",
