@@ -1,4 +1,5 @@
-"""The default of ``make train``: Daisy4 StandUpright, one seed, 20 episodes, on CPU.
+"""The default of ``make train``: Daisy4 StandUpright, one seed, on CPU; the run ends two
+episodes after the seed meets the threshold (config.stop_after_met = 2), at most 20 episodes.
 
 A real (short) run of the full system with the shared defaults (HEBI actuator model,
 proprioceptive reward, SAC-X with the paper's networks and, since session 35, the shipped
@@ -20,4 +21,5 @@ def get_config(arg=None):
     c.agent.scheduler = "fixed"
     c.num_seeds = 1
     c.budget_episodes = 20
+    c.stop_after_met = 2
     return c
