@@ -36,6 +36,12 @@ def device_header() -> str:
         warp = f", warp-lang {mjx_warp.warp.__version__}" if mjx_warp.WARP_INSTALLED else ""
     except Exception:  # noqa: BLE001
         warp = ""
+    try:  # what experiments' default physics_impl="auto" runs here (flat terrain)
+        from hebijax import creatures
+
+        auto = f"- physics_impl 'auto' here: {creatures.resolve_physics_impl('auto')}\n"
+    except Exception:  # noqa: BLE001
+        auto = ""
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     cmd = " ".join(shlex.quote(a) for a in [pathlib.Path(sys.executable).name, *sys.argv])
     return (
@@ -43,7 +49,7 @@ def device_header() -> str:
         f"{platform.processor() or platform.machine()}\n- versions: python "
         f"{platform.python_version()}, jax {jax.__version__}, mujoco {mujoco.__version__}, "
         f"mujoco-mjx {mjx_version}{warp}\n"
-        f"- XLA_FLAGS: `{os.environ.get('XLA_FLAGS', '') or '(none)'}`\n"
+        f"{auto}- XLA_FLAGS: `{os.environ.get('XLA_FLAGS', '') or '(none)'}`\n"
         f"- command: `{cmd}`\n"
     )
 
