@@ -419,6 +419,14 @@ def _restore(workdir: pathlib.Path, chunk, what_if, read):
             if what_if
             else "was it written by another version of the code?"
         )
+        saved_impl = ckpt.restore_host(chunk).get("physics_impl")
+        if saved_impl not in (None, exp.creature.physics_impl):
+            cause = (
+                f"it holds {saved_impl!r} physics state and this machine builds "
+                f"{exp.creature.physics_impl!r} (config.physics_impl 'auto' is 'warp' on an "
+                "NVIDIA GPU with warp-lang, 'jax' elsewhere); policies.npz "
+                "(--export-policies, on a machine of its physics) carries across"
+            )
         raise RenderError(
             f"--workdir={workdir}: its checkpoint does not fit the state this hebijax builds "
             f"from config.json ({str(err).splitlines()[0][:200]}); {cause}"
