@@ -249,3 +249,11 @@ def test_stop_vote_on_one_process_is_the_own_flag():
     stop(signal.SIGTERM, None)
     assert stop.agreed("b") == "SIGTERM"
     train.barrier("no-op on one process")
+
+
+def test_stop_vote_on_one_process_says_thresholds_met_unless_a_signal_came():
+    stop = train.StopRequested()
+    stop.met = True
+    assert stop.agreed("a") == train.MET
+    stop(signal.SIGINT, None)
+    assert stop.agreed("b") == "SIGINT"  # a signal's stop (resume later) wins over the end
