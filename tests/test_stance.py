@@ -48,5 +48,5 @@ def test_dog_survives_slow_random_moves():
     over: measured 0.00 of the lanes fallen (Daisy4: 0.19); ±0.3 knees gave 0.25, the old ±0.6
     knees 0.75, and 0.4 straight / 0.2 folded 0.69 (docs/results/README.md, "The Dog's knees",
     Finding 8)."""
-    tilt = fall_probe.rollout_tilts("dog", 16, 10.0, 0.65, 0, hold_s=1.0)
+    tilt, _ = fall_probe.rollout_tilts("dog", 16, 10.0, 0.65, 0, hold_s=1.0)  # [K, T], xy
     assert fall_probe.summarise(tilt, 0.025)["fallen"] <= 0.2
