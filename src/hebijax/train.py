@@ -279,7 +279,7 @@ def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg,
         "wall_time_s": host["wall_s"],
         "device": str(jax.devices()[0]),
         "jax": jax.__version__,
-        "physics_impl": physics_impl(cfg),
+        "physics_impl": exp.creature.physics_impl,  # the one the run was built on
     }
     return evaluate.write_results(workdir / "results.json", lanes, meta)
 
@@ -326,10 +326,11 @@ def _postfix(host: dict, results: dict, exp: Experiment) -> dict:
     }
 
 
-def saved_host(host: dict, cfg) -> dict:
+def saved_host(host: dict, cfg, exp: Experiment) -> dict:
     """The host item a checkpoint keeps: the counters, the budget its shapes are for, and the
     physics implementation its state is of (a Warp state does not restore into a JAX one)."""
-    return host | {"budget_episodes": cfg.budget_episodes, "physics_impl": physics_impl(cfg)}
+    impl = exp.creature.physics_impl
+    return host | {"budget_episodes": cfg.budget_episodes, "physics_impl": impl}
 
 
 def _check_physics_impl(saved: str | None, cfg) -> None:
@@ -555,11 +556,14 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     elif branch is not None:
         state, host, record = branch
         write_branch_files(workdir, record)
-        ckpt.save(host["chunk"], state, saved_host(host, cfg))
+        ckpt.save(host["chunk"], state, saved_host(host, cfg, exp))
     else:
         state, host = exp.init_state(), {"chunk": 0, "episodes": 0, "wall_s": 0.0}
     rows = load_episode_rows(workdir, host["episodes"]) if primary else []
-    results = write_results(workdir, exp, rows, cfg, host) if primary and rows else None
+    after_met = cfg.get("stop_after_met", -1)
+    # a resumed run's results so far, for stop_after_met's check before its first chunk
+    met_check = primary and rows and after_met >= 0
+    results = write_results(workdir, exp, rows, cfg, host) if met_check else None
     tb = None
     if cfg.log.tensorboard and primary:
         from tensorboardX import SummaryWriter
@@ -571,7 +575,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     bar = _progress(total_chunks * cfg.chunk_episodes, host["episodes"], enabled=primary)
     saved_at = ckpt.latest_step()
     stopped = None
-    after_met, end = cfg.get("stop_after_met", -1), None
+    end = None
     while host["chunk"] < total_chunks:
         end = met_stop_episode(results, after_met)
         stop.met = end is not None and host["episodes"] >= end
@@ -595,7 +599,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         last = host["chunk"] == total_chunks
         if last or stopped or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
             start = time.time()
-            ckpt.save(host["chunk"], state, saved_host(host, cfg))
+            ckpt.save(host["chunk"], state, saved_host(host, cfg, exp))
             host = _add_seconds(host, "host_ckpt_s", start)
             saved_at = host["chunk"]
         if primary:
@@ -604,7 +608,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         pacer.wait(exp.chunk_steps)
     bar.close()
     if stopped is not None and saved_at != host["chunk"]:
-        ckpt.save(host["chunk"], state, saved_host(host, cfg))
+        ckpt.save(host["chunk"], state, saved_host(host, cfg, exp))
     ckpt.close()
     if tb is not None:
         tb.close()
