@@ -4,6 +4,7 @@ The Warp tests run where `warp-lang` imports (CI installs it: its kernels also r
 elsewhere they are skipped with the reason.
 """
 
+import ctypes
 import dataclasses
 
 import jax
@@ -162,3 +163,39 @@ def test_warp_run_resumed_with_a_grown_budget_equals_a_straight_run(tmp_path):
     for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
         np.testing.assert_array_equal(test_train.raw(x), test_train.raw(y))
     assert (straight / "episodes.jsonl").read_text() == (grown / "episodes.jsonl").read_text()
+
+
+def _printed_iteration_limits(creature, capfd) -> int:
+    """How many "iterations limit reached" lines Warp prints in 20 random-action steps of 2
+    lanes (Warp prints from C: flushed and read at the file descriptor)."""
+    cfg = henv.EnvConfig()
+    state, _, _ = jax.vmap(lambda k: henv.reset(creature, cfg, k))(
+        jax.random.split(jax.random.key(3), 2)
+    )
+    actions = jax.random.uniform(jax.random.key(4), (20, 2, creature.spec.act_dim), minval=-1)
+
+    def body(s, a):
+        return jax.vmap(lambda s_, a_: henv.step(creature, cfg, s_, a_)[0])(s, a), None
+
+    capfd.readouterr()
+    jax.block_until_ready(jax.jit(lambda s: jax.lax.scan(body, s, actions)[0])(state))
+    ctypes.CDLL(None).fflush(None)
+    return capfd.readouterr().out.count("iterations limit reached")
+
+
+@needs_warp
+def test_warp_stops_printing_solver_iteration_limits_only(capfd):
+    # The shipped caps (4 solver, 8 line-search iterations) are reached by design; Warp's print
+    # per stop buried training logs. The same rollout with every warning on prints them, so the
+    # count below can see them; buffer-overflow warnings stay on.
+    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+
+    quiet = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
+    mask = quiet.mjx_model.opt._impl.warn_overflow
+    assert mask & OverflowType.NEFC and mask & OverflowType.NARROWPHASE
+    assert not mask & (OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
+    opt = quiet.mjx_model.opt
+    loud_opt = opt.replace(_impl=opt._impl.replace(warn_overflow=int(OverflowType.ALL)))
+    loud = dataclasses.replace(quiet, mjx_model=quiet.mjx_model.replace(opt=loud_opt))
+    assert _printed_iteration_limits(loud, capfd) > 0
+    assert _printed_iteration_limits(quiet, capfd) == 0

@@ -236,8 +236,26 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
     contacts = max(int(jax_data.contact.dist.shape[0]), 48)  # 48: MuJoCo Warp's default here
     rows = max(int(jax_data.efc_J.shape[0]), 64)
     sizes = (("naconmax", contacts * worlds), ("njmax", rows))
-    model = mjx.put_model(m, impl="warp")
+    model = quiet_iteration_limits(mjx.put_model(m, impl="warp"))
     return dataclasses.replace(creature, mjx_model=model, data_sizes=sizes)
+
+
+def quiet_iteration_limits(model: mjx.Model) -> mjx.Model:
+    """A Warp model that no longer prints when a physics step's constraint solver or line search
+    stops at its iteration limit; every other overflow warning (contact and constraint buffers,
+    collision) stays on.
+
+    The shipped models cap the solver at `iterations="4"`, `ls_iterations="8"` (xml/README.md),
+    by design: MJX's JAX solver stops there silently. Warp printed a line for each such stop,
+    ~2,000 per training episode of 3 Daisy6 lanes (41,806 lines, 7 MB of a 21-episode log on an
+    H200, session 37), which buried the training log. A buffer overflow drops contacts, so
+    those still print."""
+    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+
+    warp_opt = model.opt._impl
+    limits = int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
+    quiet = warp_opt.replace(warn_overflow=int(warp_opt.warn_overflow) & ~limits)
+    return model.replace(opt=model.opt.replace(_impl=quiet))
 
 
 def joint_kind(name: str) -> str:
