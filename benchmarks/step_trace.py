@@ -15,6 +15,9 @@ physics variant (`--opt FIELD=VALUE,...`, as physics.py's), reads the trace back
 - given `--base N0 --per-trip N1` (kernel_count.py's count at 1 solver trip and the kernels each
   further trip adds), the solver trips per physics step that the measured count implies.
 The wall time per step is timed apart, outside the profiler (median of --reps calls).
+`--impl warp` traces MJX's Warp implementation (a CUDA GPU with warp-lang): its substeps are
+Warp kernels launched from XLA, and the XLA kernels between them (actuators, sensors, rewards)
+are what a fused step would remove. Each row names the implementation it traced.
 On a backend without a GPU plane (the CPU) it says so and reports only the wall time.
 
 Usage:
@@ -120,6 +123,9 @@ def parse(argv=None):
         help="a physics variant 'FIELD=VALUE,...' of MjModel.opt (repeat for several; "
         "default: the shipped model alone)",
     )
+    p.add_argument(
+        "--impl", default="jax", choices=("jax", "warp"), help="MJX implementation traced"
+    )
     p.add_argument("--base", type=float, default=None, help="kernels per step at 1 solver trip")
     p.add_argument("--per-trip", type=float, default=None, help="kernels each further trip adds")
     p.add_argument("--trace-dir", default=None, help="keep the traces here (default: a tmp dir)")
@@ -141,7 +147,9 @@ def trace_variant(creature, opt_text: str, args, trace_dir: str) -> tuple[float,
     from hebijax import env as henv
 
     variant_args = argparse.Namespace(opt=[opt_text] if opt_text else [], substeps=None)
-    model = physics.variant(creature, variant_args)
+    model, why = physics.sized_for(physics.variant(creature, variant_args), args.impl, args.batch)
+    if why:
+        raise SystemExit(f"step_trace: --impl {args.impl}: {why}")
     config = henv.EnvConfig()
     reset = jax.jit(jax.vmap(lambda k: henv.reset(model, config, k)[0]))
     states = jax.block_until_ready(reset(jax.random.split(jax.random.key(0), args.batch)))
@@ -165,7 +173,8 @@ def result_row(args, label: str, wall_ms: float, s: dict, on_gpu: bool) -> list:
     trips = ""
     if on_gpu and args.base is not None:
         trips = solver_trips(s["kernels"], args.base, args.per_trip)
-    return [args.creature, args.batch, label, wall_ms, *(traced if on_gpu else [""] * 5), trips]
+    traced = traced if on_gpu else [""] * 5
+    return [args.creature, args.batch, args.impl, label, wall_ms, *traced, trips]
 
 
 def main(argv=None) -> None:
@@ -189,7 +198,7 @@ def main(argv=None) -> None:
         rows.append(result_row(args, label, wall_ms, s, bool(planes)))
         tops += [[label, n, c, ms] for n, c, ms in s["top"]]
         print(f"step_trace: {label} done in {time.perf_counter() - start:.0f} s", file=sys.stderr)
-    headers = ["creature", "B", "physics variant", "wall ms/step", "kernels/step"]
+    headers = ["creature", "B", "impl", "physics variant", "wall ms/step", "kernels/step"]
     headers += ["busy ms/step", "busy share", "mean kernel us", "idle us/kernel"]
     body = common.markdown_table(headers + ["solver trips/physics step"], rows)
     if tops:

@@ -89,3 +89,14 @@ def test_parse_rejects_half_a_trip_model():
         st.parse(["--base", "4325", "--per-trip", "0"])
     args = st.parse(["--opt", "tolerance=1e-8", "--opt", "tolerance=1e-4"])
     assert args.opt == ["tolerance=1e-8", "tolerance=1e-4"] and args.batch == 15
+
+
+def test_impl_is_named_in_every_row_and_warp_off_a_gpu_says_why():
+    with pytest.raises(SystemExit):
+        st.parse(["--impl", "cpp"])
+    args = st.parse(["--impl", "warp", "--batch", "2"])
+    s = {"kernels": 10, "busy_ms": 1.0, "busy_share": 0.5, "kernel_us": 0.1, "gap_us": 0.1}
+    row = st.result_row(args, "shipped", 2.0, s, on_gpu=False)
+    assert row[:4] == ["daisy4", 2, "warp", "shipped"]
+    with pytest.raises(SystemExit, match="--impl warp: not run: Warp needs a CUDA GPU"):
+        st.main(["--impl", "warp", "--batch", "2", "--steps", "1", "--no-write"])
