@@ -39,7 +39,10 @@ def device_header() -> str:
     try:  # what experiments' default physics_impl="auto" runs here (flat terrain)
         from hebijax import creatures
 
-        auto = f"- physics_impl 'auto' here: {creatures.resolve_physics_impl('auto')}\n"
+        auto = (
+            f"- physics_impl 'auto' here: {creatures.resolve_physics_impl('auto')} (what a built "
+            "experiment runs; a script that picks its own impl names it in its rows)\n"
+        )
     except Exception:  # noqa: BLE001
         auto = ""
     now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
