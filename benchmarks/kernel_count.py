@@ -56,6 +56,17 @@ _TRIP = re.compile(r'"known_trip_count"\s*:\s*\{\s*"n"\s*:\s*"(\d+)"')
 class Instruction:
     opcode: str
     attrs: str  # the text after the operand list: calls=, body=, backend_config=, ...
+    empty: bool = False  # an array result with a zero-length dimension (no data to move)
+
+
+_ARRAY_TYPE = re.compile(r"^\w+\[([\d,]*)\]")
+
+
+def _zero_size(type_text: str) -> bool:
+    """Whether an HLO result type is one array with a zero-length dimension ('f32[15,0]{1,0}');
+    tuples and scalars are not."""
+    m = _ARRAY_TYPE.match(type_text)
+    return bool(m and m.group(1)) and "0" in m.group(1).split(",")
 
 
 def _skip_type(text: str) -> str:
@@ -74,9 +85,10 @@ def parse_instruction(line: str) -> Instruction | None:
     m = _NAME.match(line)
     if not m:
         return None
-    rest = _skip_type(m.group(2).strip())
+    typed = m.group(2).strip()
+    rest = _skip_type(typed)
     op = re.match(r"([\w\-]+)\(", rest)
-    return Instruction(op.group(1), rest[op.end() :]) if op else None
+    return Instruction(op.group(1), rest[op.end() :], _zero_size(typed)) if op else None
 
 
 def parse_hlo(text: str) -> tuple[dict[str, list[Instruction]], str]:
@@ -107,6 +119,8 @@ class Count:
     kernels: float = 0.0  # kernels per call of the entry, loops at their trip counts
     unknown_loops: float = 0.0  # while loops executed per call whose trip count XLA does not know
     predicate_reads: float = 0.0  # condition evaluations of those loops (host reads on a GPU)
+    zero_size: float = 0.0  # kernels (in `kernels`) whose result has no elements: copies of
+    # MJX's empty Data fields; XLA may skip them, so they bound the count from above
     by_opcode: dict[str, float] = dataclasses.field(default_factory=dict)
 
 
@@ -145,6 +159,7 @@ def count(comps: dict[str, list[Instruction]], name: str, unknown_trips: int, ou
             count(comps, _TO_APPLY.search(inst.attrs).group(1), unknown_trips, out, mult)
         else:
             out.kernels += mult
+            out.zero_size += mult * inst.empty
             out.by_opcode[inst.opcode] = out.by_opcode.get(inst.opcode, 0.0) + mult
     return out
 
@@ -153,6 +168,7 @@ def _merge(out: Count, sub: Count, mult: float) -> None:
     out.kernels += mult * sub.kernels
     out.unknown_loops += mult * sub.unknown_loops
     out.predicate_reads += mult * sub.predicate_reads
+    out.zero_size += mult * sub.zero_size
     for k, v in sub.by_opcode.items():
         out.by_opcode[k] = out.by_opcode.get(k, 0.0) + mult * v
 
@@ -162,8 +178,10 @@ def count_hlo(text: str, unknown_trips: int) -> Count:
     return count(comps, entry, unknown_trips, Count())
 
 
-def env_step_hlo(creature_name: str, batch: int) -> tuple[str, int]:
-    """(the optimized HLO of jit(vmap(env.step)) for `batch` robots, the model's opt.iterations)."""
+def env_step_hlo(creature_name: str, batch: int, impl: str = "jax") -> tuple[str, int]:
+    """(the optimized HLO of jit(vmap(env.step)) for `batch` robots on MJX implementation
+    `impl`, the model's opt.iterations). Under "warp" each physics call is one custom call
+    (MuJoCo Warp's kernels run inside it, uncounted); what is counted is the XLA around it."""
     import functools
 
     import jax
@@ -172,7 +190,7 @@ def env_step_hlo(creature_name: str, batch: int) -> tuple[str, int]:
     from hebijax import creatures
     from hebijax import env as henv
 
-    creature = creatures.load(creature_name)
+    creature = creatures.with_physics_impl(creatures.load(creature_name), impl, worlds=batch)
     config = henv.EnvConfig()
     keys = jax.random.split(jax.random.key(0), batch)
     states = jax.jit(jax.vmap(lambda k: henv.reset(creature, config, k)[0]))(keys)
@@ -193,30 +211,44 @@ def main(argv=None) -> None:
         help="trips assumed for loops of unknown length (default: the model's opt.iterations)",
     )
     p.add_argument("--ms-per-step", type=float, default=None, help="measured ms per control step")
+    p.add_argument("--impl", default="jax", choices=("jax", "warp"), help="MJX implementation")
+    p.add_argument(
+        "--warp-cpu",
+        action="store_true",
+        help="count --impl warp on Warp's CPU back end (the program's structure, not a GPU's)",
+    )
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
     args = p.parse_args(argv)
-    text, iterations = env_step_hlo(args.creature, args.batch)
+    import jax
+
+    if args.impl == "warp" and jax.default_backend() != "gpu" and not args.warp_cpu:
+        p.error(f"--impl warp on backend {jax.default_backend()!r}: needs a GPU, or --warp-cpu")
+    text, iterations = env_step_hlo(args.creature, args.batch, args.impl)
     # fmt: off
     # the solver runs at least 1 and at most opt.iterations iterations per physics step
     trip_cases = sorted({1, iterations if args.unknown_trips is None else args.unknown_trips})
-    head = ["creature", "B", "trips per unknown loop", "kernels per control step",
-            "loops of unknown length", "their predicate reads", "kernels by opcode (top 6)"]
+    head = ["creature", "B", "impl", "trips per unknown loop", "kernels per control step",
+            "of which zero-size", "loops of unknown length", "their predicate reads",
+            "kernels by opcode (top 6)"]
     rows = []
     for trips in trip_cases:
         c = count_hlo(text, trips)
         top = sorted(c.by_opcode.items(), key=lambda kv: -kv[1])[:6]
-        rows.append([args.creature, args.batch, trips, round(c.kernels), round(c.unknown_loops),
-                     round(c.predicate_reads), ", ".join(f"{k} {v:.0f}" for k, v in top)])
+        rows.append([args.creature, args.batch, args.impl, trips, round(c.kernels),
+                     round(c.zero_size), round(c.unknown_loops), round(c.predicate_reads),
+                     ", ".join(f"{k} {v:.0f}" for k, v in top)])
     # fmt: on
     note = (
         "Static count from the optimized HLO of `jit(vmap(hebijax.env.step))` "
         "(`benchmarks/kernel_count.py`): a fusion counts once, a loop its body per trip "
         "(known trip counts from XLA; loops of unknown length, MJX's solver, at the trips "
         "column: at least 1, at most opt.iterations), a conditional its largest branch. On a GPU "
-        "each is a launch; on the CPU a loop nest."
+        "each is a launch; on the CPU a loop nest. Zero-size: results with no elements (MJX's "
+        "empty Data fields), which XLA may not launch. Under impl warp each MuJoCo Warp call is "
+        "one custom-call; its own kernels are not in the count."
     )
     if args.ms_per_step:
-        per = [1000.0 * args.ms_per_step / row[3] for row in rows]
+        per = [1000.0 * args.ms_per_step / row[4] for row in rows]
         note += (
             f" At the measured {args.ms_per_step} ms per control step: "
             + " to ".join(f"{x:.2f}" for x in sorted(per))

@@ -126,3 +126,28 @@ def test_a_compiled_jax_loop_is_counted_per_trip():
     # the fori_loop's 7 known trips (at least one kernel each, and 8 tests of i < 7) are not
     # scaled by the unknown-trip setting: what is left after the while loop's 1 + 2 kernels
     assert a.kernels - 3 >= 7 + 8
+
+
+def test_zero_size_results_are_counted_apart():
+    # one zero-size copy added to the hand-written entry: counted in `kernels` and again in
+    # `zero_size`; the module's other results all have elements
+    text = HLO.replace(
+        "  ROOT %fusion.9 =",
+        "  %copy.9 = f32[15,0]{1,0} copy(f32[15,0]{1,0} %empty)\n  ROOT %fusion.9 =",
+    )
+    base, c = kc.count_hlo(HLO, 5), kc.count_hlo(text, 5)
+    assert c.kernels == base.kernels + 1 and base.zero_size == 0 and c.zero_size == 1
+    assert kc.parse_instruction("  %e = s32[0,2]{1,0} copy(s32[0,2]{1,0} %x)").empty
+    assert not kc.parse_instruction("  %t = (f32[0], f32[2]) tuple(f32[0] %a, f32[2] %b)").empty
+    assert not kc.parse_instruction("  %s = f32[] add(f32[] %a, f32[] %b)").empty
+    assert not kc.parse_instruction("  %v = f32[10,20]{1,0} copy(f32[10,20]{1,0} %a)").empty
+
+
+def test_warp_off_a_gpu_needs_the_cpu_flag():
+    import jax
+    import pytest
+
+    if jax.default_backend() == "gpu":
+        pytest.skip("on a GPU --impl warp runs without the flag")
+    with pytest.raises(SystemExit):
+        kc.main(["--impl", "warp", "--no-write"])
