@@ -8,7 +8,7 @@ import jax
 import numpy as np
 import pytest
 
-from hebijax import configs, render
+from hebijax import configs, creatures, render
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TASK = "stand_upright"
@@ -362,3 +362,14 @@ def test_exported_policies_make_a_workdir_the_probes_and_videos_read(tiny_run, t
         render.restore_policies(out.parent)
     assert render.main(["--workdir", str(tmp_path / "none"), "--export-policies"]) == 2
     assert "no config.json" in _one_line_error(capsys)
+
+
+@pytest.mark.skipif(not creatures.warp_installed(), reason="warp-lang not installed")
+def test_a_checkpoint_of_the_other_physics_says_which_and_what_carries_across(tiny_run):
+    # The tiny run trained on MJX's JAX physics; read as a Warp build (what 'auto' picks on an
+    # NVIDIA GPU), its Data no longer fits, and the error names both and the way across.
+    with pytest.raises(render.RenderError) as err:
+        render.restore_run(tiny_run, None, [("physics_impl", "warp")])
+    text = str(err.value)
+    assert "it holds 'jax' physics state and this machine builds 'warp'" in text
+    assert "policies.npz" in text and "--export-policies" in text
