@@ -188,7 +188,7 @@ def test_warp_stops_printing_solver_iteration_limits_only(capfd):
     # The shipped caps (4 solver, 8 line-search iterations) are reached by design; Warp's print
     # per stop buried training logs. The same rollout with every warning on prints them, so the
     # count below can see them; buffer-overflow warnings stay on.
-    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+    from mujoco.mjx.third_party.mujoco_warp import OverflowType  # MuJoCo Warp as MJX ships it
 
     quiet = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
     mask = quiet.mjx_model.opt._impl.warn_overflow

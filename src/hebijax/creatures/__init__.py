@@ -250,7 +250,7 @@ def quiet_iteration_limits(model: mjx.Model) -> mjx.Model:
     ~2,000 per training episode of 3 Daisy6 lanes (41,806 lines, 7 MB of a 21-episode log on an
     H200, session 37), which buried the training log. A buffer overflow drops contacts, so
     those still print."""
-    from mujoco.mjx.third_party.mujoco_warp._src.types import OverflowType
+    from mujoco.mjx.third_party.mujoco_warp import OverflowType  # MuJoCo Warp as MJX ships it
 
     warp_opt = model.opt._impl
     limits = int(OverflowType.ITERATIONS | OverflowType.LS_ITERATIONS)
