@@ -22,7 +22,10 @@ pack() {  # $OUT/NAME.tar.gz from what the run has written so far (renamed into 
   gzip -f $T/metrics.jsonl; tar -czf $OUT/.$NAME.tar.gz -C /tmp/pack $NAME && mv $OUT/.$NAME.tar.gz $OUT/$NAME.tar.gz
 }
 echo "gpu_train: training starts $(date -u +%T) UTC, ${SECONDS} s into the call" >> $OUT/$2.log
-( timeout -s TERM $3 python3 -m hebijax.train --config=experiments/$1 --config.log.tensorboard=False --workdir=$W "${@:4}" ) >> $OUT/$2.log 2>&1
+# a save at most once a minute (config.log.checkpoint_min_interval_s; a save cost 12-16 % of a
+# 3-lane program's episodes in session 37), and always at the SIGTERM of the limit; a later
+# --config.log.checkpoint_min_interval_s in the arguments overrides it
+( timeout -s TERM $3 python3 -m hebijax.train --config=experiments/$1 --config.log.tensorboard=False --config.log.checkpoint_min_interval_s=60 --workdir=$W "${@:4}" ) >> $OUT/$2.log 2>&1
 echo "gpu_train: training ends $(date -u +%T) UTC, ${SECONDS} s into the call" >> $OUT/$2.log
 pack  # results first: a call stopped during the report or the sheets still brings them back
 # every lane's policy (a few MB: 7.3 for 12 Daisy6 lanes) for CPU videos and probes of the run

@@ -251,6 +251,53 @@ def test_resume_after_sigint_equals_straight_run(straight_run, tmp_path):
 
 
 @STRAIGHT
+def test_a_checkpoint_interval_saves_less_and_changes_nothing_else(straight_run, tmp_path):
+    """With an interval longer than the run only the last chunk is saved, and the run is
+    bitwise the straight run (saves are host work; the learning never sees them)."""
+    workdir = tmp_path / "sparse"
+    arg = "--config.log.checkpoint_min_interval_s=1e6"
+    assert train.cli([TINY, arg, f"--workdir={workdir}"]) == 0
+    assert sorted(int(p.name) for p in (workdir / "checkpoints").iterdir() if p.name.isdigit()) == [
+        4
+    ]
+    metrics = [json.loads(x) for x in (workdir / "metrics.jsonl").read_text().splitlines()]
+    assert [m["host_ckpt_s"] for m in metrics][:3] == [0.0, 0.0, 0.0]  # no save before chunk 4
+    assert_same_run(straight_run, workdir)
+
+
+def test_checkpoint_due_by_hand():
+    import ml_collections
+
+    def log(every=1, interval=0.0, keep=0):
+        return ml_collections.ConfigDict(
+            {
+                "checkpoint_every_chunks": every,
+                "checkpoint_min_interval_s": interval,
+                "keep_period_chunks": keep,
+            }
+        )
+
+    due = train.checkpoint_due
+    assert due(3, log(), 0.0, 1)  # the default: every chunk
+    assert not due(3, log(every=2), 1e9, 1) and due(4, log(every=2), 0.0, 1)
+    assert not due(4, log(interval=60.0), 59.9, 1) and due(4, log(interval=60.0), 60.0, 1)
+    assert not due(3, log(every=2, interval=1.0), 5.0, 1)  # every_chunks still rules
+    assert due(6, log(interval=60.0, keep=3), 1.0, 1)  # a kept multiple saves regardless
+    assert not due(5, log(interval=60.0, keep=3), 1.0, 1)
+    assert due(5, log(interval=60.0), 1.0, 2)  # several processes: every chunk
+
+
+@pytest.mark.parametrize("bad", [-1.0, float("nan")])  # a string: ml_collections refuses it
+def test_a_bad_checkpoint_interval_is_refused_by_name(bad):
+    cfg = configs.base_config()
+    assert cfg.log.checkpoint_min_interval_s == 0.0  # off: every checkpoint_every_chunks-th
+    cfg.log.unlock()
+    cfg.log.checkpoint_min_interval_s = bad
+    with pytest.raises(configs.ConfigError, match=r"config.log.checkpoint_min_interval_s=.*>= 0"):
+        configs.validate(cfg)
+
+
+@STRAIGHT
 def test_budget_grown_on_resume_equals_straight_run(straight_run, tmp_path, capsys):
     """Run 2 of the 4 episodes as a budget-2 run, then resume it with budget 4: its replay grows
     (replay.grow) and the run ends bitwise where a run planned for 4 from the start ends."""

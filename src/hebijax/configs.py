@@ -105,6 +105,11 @@ def base_config() -> ml_collections.ConfigDict:
     c.log = ml_collections.ConfigDict(
         {
             "checkpoint_every_chunks": 1,
+            # > 0 (one process): of those chunks, save only where this many seconds have passed
+            # since the last save (the last chunk, a stop and keep_period_chunks' multiples always
+            # save). A GPU program's save (~1 s) is 12-16 % of its 7 s episodes; a crash then
+            # loses at most this much of training, which the resume re-runs exactly.
+            "checkpoint_min_interval_s": 0.0,
             "keep_checkpoints": 3,
             # > 0: also keep every checkpoint whose chunk is a multiple of this (past policies
             # for benchmarks/policy_probe.py --chunk; on one process each adds its orbax items,
@@ -324,6 +329,11 @@ def validate(cfg) -> dict:
     for name in ("log.checkpoint_every_chunks", "log.keep_checkpoints"):
         _int_at_least(cfg, name)
     _int_at_least(cfg, "log.keep_period_chunks", 0)
+    interval = cfg.log.get("checkpoint_min_interval_s", 0.0)
+    if isinstance(interval, bool) or not isinstance(interval, int | float) or not interval >= 0:
+        raise ConfigError(
+            f"config.log.checkpoint_min_interval_s={interval!r}: must be a number of seconds >= 0"
+        )
     if cfg.log.checkpoint_compression not in checkpoint.COMPRESSIONS:
         raise ConfigError(
             f"config.log.checkpoint_compression={cfg.log.checkpoint_compression!r}: "

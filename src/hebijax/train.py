@@ -573,7 +573,7 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     stop, pacer = StopRequested(), WallClockPacer(CONTROL_DT_S, enabled=cfg.realtime)
     stop.install()
     bar = _progress(total_chunks * cfg.chunk_episodes, host["episodes"], enabled=primary)
-    saved_at = ckpt.latest_step()
+    saved_at, saved_time = ckpt.latest_step(), time.time()
     stopped = None
     end = None
     while host["chunk"] < total_chunks:
@@ -597,11 +597,11 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
         host = _add_seconds(host, "host_log_s", start)
         stopped = stop.agreed(f"after-chunk{host['chunk']}")
         last = host["chunk"] == total_chunks
-        if last or stopped or host["chunk"] % cfg.log.checkpoint_every_chunks == 0:
+        if last or stopped or checkpoint_due(host["chunk"], cfg.log, time.time() - saved_time):
             start = time.time()
             ckpt.save(host["chunk"], state, saved_host(host, cfg, exp))
             host = _add_seconds(host, "host_ckpt_s", start)
-            saved_at = host["chunk"]
+            saved_at, saved_time = host["chunk"], time.time()
         if primary:
             bar.update(cfg.chunk_episodes)
             bar.set_postfix(_postfix(host, results, exp))
@@ -615,6 +615,20 @@ def run(cfg, built: dict, workdir: pathlib.Path, branch_from: str | None = None)
     if not primary:
         return 0
     return _finish(workdir, stopped, host, None if end is None else end - after_met)
+
+
+def checkpoint_due(chunk: int, log, since_save_s: float, processes: int | None = None) -> bool:
+    """Whether chunk `chunk` (1-based, just run; not the run's last, no stop) is saved: every
+    `log.checkpoint_every_chunks`-th chunk, and of those, with `log.checkpoint_min_interval_s`
+    > 0, only one `since_save_s` seconds or more after the last save, unless it is a multiple
+    of `log.keep_period_chunks` (kept for the probes). Several processes save on every such
+    chunk: each process's clock would decide differently, and the save is a collective."""
+    if chunk % log.checkpoint_every_chunks:
+        return False
+    interval = log.get("checkpoint_min_interval_s", 0.0)
+    kept = log.keep_period_chunks > 0 and chunk % log.keep_period_chunks == 0
+    processes = jax.process_count() if processes is None else processes
+    return interval <= 0 or kept or processes > 1 or since_save_s >= interval
 
 
 def _add_seconds(host: dict, name: str, start: float) -> dict:
