@@ -132,7 +132,7 @@ def bench_env(creature, b: int, args, impl: str = "jax") -> list:
     label = "env (hebijax.env.step)" if impl == "jax" else f"env (hebijax.env.step, {impl})"
     creature, why = sized_for(creature, impl, b)
     if why:
-        return [creature.spec.name, label, b, why, "", "", "", ""]
+        return [creature.spec.name, label, b, why, "", "", "", "", ""]
     keys = jax.random.split(jax.random.key(0), b)
     reset = jax.jit(jax.vmap(lambda k: henv.reset(creature, config, k)[0]))
     states = jax.block_until_ready(reset(keys))
@@ -149,7 +149,19 @@ def bench_env(creature, b: int, args, impl: str = "jax") -> list:
         lower_s,
         compile_s,
         run_s,
+        finite_lanes(fn(*copy())),
     ]
+
+
+def finite_lanes(states) -> str:
+    """'all B' when every robot's qpos and qvel after the rollout are finite, else 'NaN in k of
+    B' (a blow-up that a rate alone would hide)."""
+    import jax.numpy as jnp
+    import numpy as np
+
+    data = states.data
+    ok = np.asarray(jnp.isfinite(data.qpos).all(axis=-1) & jnp.isfinite(data.qvel).all(axis=-1))
+    return f"all {ok.size}" if ok.all() else f"NaN in {int((~ok).sum())} of {ok.size}"
 
 
 def sized_for(creature, impl: str, b: int):
@@ -175,13 +187,13 @@ def bench_raw(creature, b: int, args, impl: str) -> list:
     name, label = creature.spec.name, f"raw mjx.step ({impl})"
     creature, why = sized_for(creature, impl, b)
     if why:
-        return [name, label, b, why, "", "", "", ""]
+        return [name, label, b, why, "", "", "", "", ""]
     data = creature.make_data().replace(qpos=jnp.asarray(creature.spec.init_qpos, jnp.float32))
     batch = lambda: (jax.tree.map(lambda x: jnp.broadcast_to(x, (b, *x.shape)).copy(), data),)  # noqa: E731
     model = creature.mjx_model
     lower_s, compile_s, run_s = timed(raw_rollout(model, args.steps * n_sub), batch, args.reps)
     rate = b * args.steps * n_sub / run_s
-    return [name, label, b, "", rate, lower_s, compile_s, run_s]
+    return [name, label, b, "", rate, lower_s, compile_s, run_s, ""]
 
 
 def bench_mujoco_c(creature, steps: int) -> list:
@@ -196,7 +208,7 @@ def bench_mujoco_c(creature, steps: int) -> list:
     mujoco.mj_step(m, d, steps)
     run_s = time.perf_counter() - start
     label = "MuJoCo C mj_step, 1 thread"
-    return [creature.spec.name, label, 1, "", steps / run_s, "", "", run_s]
+    return [creature.spec.name, label, 1, "", steps / run_s, "", "", run_s, ""]
 
 
 HEADERS = [
@@ -208,6 +220,7 @@ HEADERS = [
     "trace+lower s",
     "XLA compile s",
     "run s (median)",
+    "finite lanes",
 ]
 
 

@@ -34,6 +34,7 @@ import collections
 import dataclasses
 import glob
 import os
+import re
 import sys
 import tempfile
 import time
@@ -100,6 +101,60 @@ def summarise(events: list[Event], steps: int, wall_ms: float, top: int = 5) -> 
         "busy_share": busy / wall_ms if wall_ms > 0 else 0.0,
         "kernel_us": 1e3 * sum(e.duration_ns for e in events) / 1e6 / len(events),
         "gap_us": 1e3 * max(wall_ms - busy, 0.0) / kernels,
+        "top": [(n, c / steps, ns / 1e6 / steps) for n, (c, ns) in ranked],
+    }
+
+
+# What launched a kernel, from its name: MuJoCo Warp's kernels end in Warp's "_cuda_kernel_forward"
+# suffix; cuBLAS / CUTLASS matmuls name their tiles; XLA's copies and memsets; everything else is
+# an XLA fusion (the actuator model, sensors, rewards, the networks' elementwise work).
+KINDS = (
+    ("warp", re.compile(r"_cuda_kernel_(forward|backward)$")),
+    ("matmul", re.compile(r"gemm|cublas|cutlass|xmma|nvjet|sm\d\d_", re.IGNORECASE)),
+    ("copy", re.compile(r"memcpy|memset|^copy", re.IGNORECASE)),
+)
+
+
+def kernel_kind(name: str) -> str:
+    """'warp', 'matmul', 'copy' or 'xla' (see KINDS) for a GPU event's name."""
+    return next((kind for kind, pattern in KINDS if pattern.search(name)), "xla")
+
+
+def by_kind(events: list[Event], steps: int) -> dict[str, tuple[float, float]]:
+    """{kind: (launches per step, kernel ms per step)} in KINDS order, then 'xla'; kinds with no
+    event are left out. Kernel time is each kind's own sum (overlaps across streams count in
+    both), so the kinds' ms can add up to a little more than the busy time."""
+    out: dict[str, list[float]] = {k: [0, 0.0] for k in [*(k for k, _ in KINDS), "xla"]}
+    for e in events:
+        slot = out[kernel_kind(e.name)]
+        slot[0] += 1
+        slot[1] += e.duration_ns
+    return {k: (n / steps, ns / 1e6 / steps) for k, (n, ns) in out.items() if n}
+
+
+def idle_gaps(events: list[Event], steps: int, top: int = 5, min_ns: float = 5000.0) -> dict:
+    """The GPU's idle time between the first and the last event, per control step: every gap
+    (no event on any stream) charged to the kernel that ends it. Returns {"idle_ms": all gaps,
+    "long_ms", "long": gaps of at least `min_ns` (a host-side wait: a Python callback, a launch
+    from the host, a sync), and "top": the `top` names by long-gap time as (name, long gaps per
+    step, ms per step)}."""
+    idle = long_ns = long_n = 0.0
+    per_name = collections.defaultdict(lambda: [0, 0.0])
+    end = None
+    for e in sorted(events, key=lambda e: e.start_ns):
+        if end is not None and e.start_ns > end:
+            gap = e.start_ns - end
+            idle += gap
+            if gap >= min_ns:
+                long_ns, long_n = long_ns + gap, long_n + 1
+                per_name[e.name][0] += 1
+                per_name[e.name][1] += gap
+        end = e.start_ns + e.duration_ns if end is None else max(end, e.start_ns + e.duration_ns)
+    ranked = sorted(per_name.items(), key=lambda kv: -kv[1][1])[:top]
+    return {
+        "idle_ms": idle / 1e6 / steps,
+        "long_ms": long_ns / 1e6 / steps,
+        "long": long_n / steps,
         "top": [(n, c / steps, ns / 1e6 / steps) for n, (c, ns) in ranked],
     }
 
@@ -177,6 +232,26 @@ def result_row(args, label: str, wall_ms: float, s: dict, on_gpu: bool) -> list:
     return [args.creature, args.batch, args.impl, label, wall_ms, *traced, trips]
 
 
+def trace_tables(kinds: list, gaps: list) -> str:
+    """The kernels by kind (by_kind) and the idle gaps (idle_gaps) as markdown, '' if none."""
+    text = ""
+    if kinds:
+        text += (
+            "\n\nKernels by kind, per control step (kernel_kind: Warp's, matmuls, copies, "
+            "XLA's fusions):\n\n"
+            + common.markdown_table(["variant", "kind", "launches/step", "kernel ms/step"], kinds)
+        )
+    if gaps:
+        text += (
+            "\n\nIdle time between the first and last kernel, per control step; gaps of "
+            ">= 5 us charged to the kernel that ends them:\n\n"
+            + common.markdown_table(
+                ["variant", "idle ms/step", "gaps >= 5 us /step", "their ms/step"], gaps
+            )
+        )
+    return text
+
+
 def main(argv=None) -> None:
     args = parse(argv)
     import jax
@@ -184,7 +259,7 @@ def main(argv=None) -> None:
     from hebijax import creatures
 
     creature = creatures.load(args.creature)
-    rows, tops = [], []
+    rows, tops, kinds, gaps = [], [], [], []
     root = args.trace_dir or tempfile.mkdtemp(prefix="step_trace_")
     for i, opt_text in enumerate(args.opt or [""]):
         start = time.perf_counter()
@@ -197,6 +272,11 @@ def main(argv=None) -> None:
         s = summarise(events, args.steps, wall_ms)
         rows.append(result_row(args, label, wall_ms, s, bool(planes)))
         tops += [[label, n, c, ms] for n, c, ms in s["top"]]
+        kinds += [[label, k, n, ms] for k, (n, ms) in by_kind(events, args.steps).items()]
+        g = idle_gaps(events, args.steps)
+        if events:
+            gaps.append([label, g["idle_ms"], g["long"], g["long_ms"]])
+            gaps += [[f"{label}: before {n}", "", c, ms] for n, c, ms in g["top"]]
         print(f"step_trace: {label} done in {time.perf_counter() - start:.0f} s", file=sys.stderr)
     headers = ["creature", "B", "impl", "physics variant", "wall ms/step", "kernels/step"]
     headers += ["busy ms/step", "busy share", "mean kernel us", "idle us/kernel"]
@@ -205,6 +285,7 @@ def main(argv=None) -> None:
         body += "\n\nTop kernels by time, per control step:\n\n" + common.markdown_table(
             ["physics variant", "kernel", "launches/step", "ms/step"], tops
         )
+    body += trace_tables(kinds, gaps)
     body += f"\n\nT = {args.steps} control steps traced per variant; traces in {root}."
     common.emit("Env step profiler trace (step_trace.py)", body, args.no_write)
 

@@ -100,3 +100,49 @@ def test_impl_is_named_in_every_row_and_warp_off_a_gpu_says_why():
     assert row[:4] == ["daisy4", 2, "warp", "shipped"]
     with pytest.raises(SystemExit, match="--impl warp: not run: Warp needs a CUDA GPU"):
         st.main(["--impl", "warp", "--batch", "2", "--steps", "1", "--no-write"])
+
+
+def _ev(name, start, dur):
+    return st.Event("Stream #13(Compute)", name, float(start), float(dur))
+
+
+def test_kernel_kind_from_names():
+    assert (
+        st.kernel_kind("_linesearch_iterative_kernel__locals__kernel_e6d815de_cuda_kernel_forward")
+        == "warp"
+    )
+    assert st.kernel_kind("sm90_xmma_gemm_f32f32_tf32f32_f32_tn_n_tilesize128x128x32") == "matmul"
+    assert st.kernel_kind("nvjet_tst_64x8_64x16_4x1_v_bz_TNT") == "matmul"
+    assert st.kernel_kind("memcpy32_post") == "copy"
+    assert st.kernel_kind("loop_add_fusion_3") == "xla"
+    assert st.kernel_kind("input_reduce_fusion") == "xla"
+
+
+def test_by_kind_sums_by_hand():
+    events = [_ev("a_cuda_kernel_forward", 0, 3000), _ev("b_cuda_kernel_forward", 3000, 1000),
+              _ev("loop_fusion", 5000, 2000), _ev("memcpy32_post", 8000, 500)]  # fmt: skip
+    got = st.by_kind(events, steps=2)
+    # two Warp kernels, 4000 ns over 2 steps: 1 launch and 0.002 ms per step; no matmul row
+    assert got == {"warp": (1.0, 0.002), "copy": (0.5, 0.00025), "xla": (0.5, 0.001)}
+    assert list(got) == ["warp", "copy", "xla"]
+
+
+def test_idle_gaps_by_hand():
+    # [0, 1000) then a 500 ns gap; [1500, 2000) overlapped by [1800, 3000) (no gap); a 10,000 ns
+    # gap before the second Warp launch at 13,000; one of 6,000 ns before the copy at 20,000.
+    events = [_ev("w_cuda_kernel_forward", 13000, 1000), _ev("fusion_a", 0, 1000),
+              _ev("fusion_b", 1500, 500), _ev("fusion_c", 1800, 1200),
+              _ev("memcpy32_post", 20000, 100)]  # fmt: skip
+    g = st.idle_gaps(events, steps=1, min_ns=5000)
+    assert g["idle_ms"] == pytest.approx((500 + 10000 + 6000) / 1e6)
+    assert g["long"] == 2 and g["long_ms"] == pytest.approx(16000 / 1e6)
+    assert g["top"] == [("w_cuda_kernel_forward", 1.0, pytest.approx(0.01)),
+                        ("memcpy32_post", 1.0, pytest.approx(0.006))]  # fmt: skip
+    empty = st.idle_gaps([], steps=3)
+    assert empty["idle_ms"] == 0 and empty["top"] == []
+
+
+def test_trace_tables_name_kinds_and_gaps():
+    text = st.trace_tables([["shipped", "warp", 100.0, 3.0]], [["shipped", 1.0, 11.0, 0.5]])
+    assert "| shipped | warp | 100 | 3 |" in text and "| shipped | 1 | 11 | 0.5 |" in text
+    assert st.trace_tables([], []) == ""
