@@ -181,6 +181,13 @@ def parse(argv=None):
     p.add_argument(
         "--impl", default="jax", choices=("jax", "warp"), help="MJX implementation traced"
     )
+    p.add_argument(
+        "--warp-opt",
+        action="append",
+        default=None,
+        help="a variant 'FIELD=INT' of MJX's Warp options (opt._impl: graph_conditional, "
+        "ccd_iterations, ...) on the shipped model, traced after the --opt variants (--impl warp)",
+    )
     p.add_argument("--base", type=float, default=None, help="kernels per step at 1 solver trip")
     p.add_argument("--per-trip", type=float, default=None, help="kernels each further trip adds")
     p.add_argument("--trace-dir", default=None, help="keep the traces here (default: a tmp dir)")
@@ -188,12 +195,45 @@ def parse(argv=None):
     args = p.parse_args(argv)
     if (args.base is None) != (args.per_trip is None):
         p.error("--base and --per-trip go together (kernel_count.py's two numbers)")
+    if args.warp_opt and args.impl != "warp":
+        p.error("--warp-opt changes MJX's Warp options: it needs --impl warp")
+    for text in args.warp_opt or []:
+        parse_warp_opt(text, p.error)
     if args.per_trip is not None and args.per_trip <= 0:
         p.error(f"--per-trip={args.per_trip}: must be > 0")
     return args
 
 
-def trace_variant(creature, opt_text: str, args, trace_dir: str) -> tuple[float, list[Event], list]:
+def parse_warp_opt(text: str, error=None) -> tuple[str, int]:
+    """'graph_conditional=0' -> ('graph_conditional', 0); `error` (argparse's) on a bad form."""
+    name, sep, value = text.partition("=")
+    try:
+        if not sep or not name.strip():
+            raise ValueError
+        return name.strip(), int(value)
+    except ValueError:
+        msg = f"--warp-opt {text!r}: expected FIELD=INT, e.g. graph_conditional=0"
+        if error is None:
+            raise ValueError(msg) from None
+        error(msg)
+
+
+def with_warp_opt(creature, text: str):
+    """The (Warp-sized) creature with one field of its MJX Warp options replaced."""
+    name, value = parse_warp_opt(text)
+    model = creature.mjx_model
+    impl = model.opt._impl
+    if name not in type(impl).__dataclass_fields__:
+        allowed = ", ".join(sorted(type(impl).__dataclass_fields__))
+        raise SystemExit(f"--warp-opt {text!r}: {name!r} is not a Warp option; allowed: {allowed}")
+    old = getattr(impl, name)
+    new = impl.replace(**{name: type(old)(value)})
+    return dataclasses.replace(creature, mjx_model=model.replace(opt=model.opt.replace(_impl=new)))
+
+
+def trace_variant(
+    creature, opt_text: str, args, trace_dir: str, warp_opt: str = ""
+) -> tuple[float, list[Event], list]:
     """(median wall ms per control step, stream events, GPU plane names) of one physics variant."""
     import jax
     import physics
@@ -205,6 +245,8 @@ def trace_variant(creature, opt_text: str, args, trace_dir: str) -> tuple[float,
     model, why = physics.sized_for(physics.variant(creature, variant_args), args.impl, args.batch)
     if why:
         raise SystemExit(f"step_trace: --impl {args.impl}: {why}")
+    if warp_opt:
+        model = with_warp_opt(model, warp_opt)
     config = henv.EnvConfig()
     reset = jax.jit(jax.vmap(lambda k: henv.reset(model, config, k)[0]))
     states = jax.block_until_ready(reset(jax.random.split(jax.random.key(0), args.batch)))
@@ -261,10 +303,11 @@ def main(argv=None) -> None:
     creature = creatures.load(args.creature)
     rows, tops, kinds, gaps = [], [], [], []
     root = args.trace_dir or tempfile.mkdtemp(prefix="step_trace_")
-    for i, opt_text in enumerate(args.opt or [""]):
+    variants = [(o, "") for o in args.opt or [""]] + [("", w) for w in args.warp_opt or []]
+    for i, (opt_text, warp_opt) in enumerate(variants):
         start = time.perf_counter()
-        wall_ms, events, planes = trace_variant(creature, opt_text, args, f"{root}/v{i}")
-        label = opt_text or "shipped"
+        wall_ms, events, planes = trace_variant(creature, opt_text, args, f"{root}/v{i}", warp_opt)
+        label = opt_text or (f"warp {warp_opt}" if warp_opt else "shipped")
         if not planes:
             backend = jax.default_backend()
             print(f"step_trace: {label}: no /device:GPU plane in the trace (backend {backend}); "

@@ -146,3 +146,17 @@ def test_trace_tables_name_kinds_and_gaps():
     text = st.trace_tables([["shipped", "warp", 100.0, 3.0]], [["shipped", 1.0, 11.0, 0.5]])
     assert "| shipped | warp | 100 | 3 |" in text and "| shipped | 1 | 11 | 0.5 |" in text
     assert st.trace_tables([], []) == ""
+
+
+def test_warp_opt_parses_field_int_and_needs_warp():
+    assert st.parse_warp_opt("graph_conditional=0") == ("graph_conditional", 0)
+    assert st.parse_warp_opt(" ccd_iterations = 12") == ("ccd_iterations", 12)
+    for bad in ("graph_conditional", "=1", "graph_conditional=off"):
+        with pytest.raises(ValueError, match="expected FIELD=INT"):
+            st.parse_warp_opt(bad)
+    with pytest.raises(SystemExit):
+        st.parse(["--warp-opt", "graph_conditional=0"])  # --impl jax: no Warp options
+    with pytest.raises(SystemExit):
+        st.parse(["--impl", "warp", "--warp-opt", "graph_conditional"])
+    args = st.parse(["--impl", "warp", "--warp-opt", "graph_conditional=0"])
+    assert args.warp_opt == ["graph_conditional=0"]
