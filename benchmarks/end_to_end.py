@@ -18,8 +18,16 @@ Full-table estimate: wall time to run every Table 1 cell (hebijax.paper.TABLE1) 
 3x the paper's episodes ("<20" counts as 20), from the measured per-lane rate at the largest E
 (105 by default); assumptions are printed with it.
 
+`--trace-steps T` also traces T control steps of the same program after the timed chunks (a
+T-step `train_chunk` of the experiment's own config, compiled apart, from the trained state; no
+episode ends inside it) and prints, per control step, step_trace.py's numbers for the whole
+shipped step: kernels and GPU busy time, kernels by kind (Warp's, matmuls, copies, XLA's), the
+idle gaps (each charged to the kernel that ends it) and the device-to-host copies (a while loop
+of unknown trip count or a conditional reads its predicate back to the host: each is a sync).
+
 Usage:
     python benchmarks/end_to_end.py --lanes 1,3,15,105                       # GPU, paper sizes
+    python benchmarks/end_to_end.py --lanes 3 --creatures daisy4 --chunks 1 --trace-steps 20
     python benchmarks/end_to_end.py --tiny --lanes 1,3 --creatures daisy4 --chunks 1   # CPU smoke
 """
 
@@ -46,8 +54,14 @@ def parse(argv=None):
     p.add_argument("--replay-episodes", type=int, default=100, help="replay capacity per lane")
     p.add_argument("--tiny", action="store_true", help="experiments/tiny.py sizes (CPU smoke)")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    p.add_argument(
+        "--trace-steps", type=int, default=0, help="trace this many control steps (0: no trace)"
+    )
     common.add_set_option(p)
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    if args.trace_steps < 0:
+        p.error(f"--trace-steps={args.trace_steps}: must be >= 0")
+    return args
 
 
 def experiment(creature: str, lanes: int, args):
@@ -78,6 +92,7 @@ def bench(creature: str, lanes: int, args) -> dict:
         times.append(time.perf_counter() - start)
         updates += int(m["learner"]["updates"][0])
     run_s = sorted(times)[len(times) // 2]
+    traced = trace_steps(exp, state, args.trace_steps) if args.trace_steps else None
     per_lane = steps * CONTROL_DT_S / run_s
     mem = common.device_memory()
     if mem and before and "bytes_in_use" in mem:
@@ -96,7 +111,86 @@ def bench(creature: str, lanes: int, args) -> dict:
         "chunk_s": run_s,
         "state_mb_per_lane": state_bytes / lanes / 2**20,
         "device_mb_per_lane": used,
+        "trace": traced,
     }
+
+
+DTOH = ("dtoh", "devicetohost", "d2h")  # names of device-to-host copies in CUPTI's records
+
+
+def trace_steps(exp, state, steps: int) -> dict:
+    """Profile `steps` control steps of the experiment's own program (a `steps`-long chunk):
+    {"wall_ms", "summary" (step_trace.summarise), "kinds" (by_kind), "gaps" (idle_gaps),
+    "dtoh" (device-to-host copies per step), "gpu" (whether the trace had a GPU plane)}."""
+    import glob
+    import os
+    import tempfile
+
+    import jax
+    import step_trace
+    from jax.profiler import ProfileData
+
+    from hebijax.sacx import agent
+
+    chunk = agent.make_train_chunk(
+        exp.agent_config, exp.env_fns, steps, "trace_chunk", exp.per_lane_updates
+    )
+    keep = jax.tree.map(lambda x: x.copy(), state)  # the chunk donates its input
+    fresh = lambda: jax.tree.map(lambda x: x.copy(), keep)  # noqa: E731
+    jax.block_until_ready(chunk(fresh(), exp.chunk_key(0)))  # compile and warm up
+    inputs = fresh()
+    jax.block_until_ready(inputs)
+    start = time.perf_counter()
+    jax.block_until_ready(chunk(inputs, exp.chunk_key(1)))
+    wall_ms = 1e3 * (time.perf_counter() - start) / steps
+    root = tempfile.mkdtemp(prefix="chunk_trace_")
+    inputs = fresh()
+    jax.block_until_ready(inputs)
+    with jax.profiler.trace(root):
+        jax.block_until_ready(chunk(inputs, exp.chunk_key(1)))
+    files = sorted(glob.glob(os.path.join(root, "**", "*.xplane.pb"), recursive=True))
+    events, planes = (
+        step_trace.device_events(ProfileData.from_file(files[-1])) if files else ([], [])
+    )
+    dtoh = sum(any(k in e.name.lower().replace(" ", "") for k in DTOH) for e in events)
+    return {
+        "wall_ms": wall_ms,
+        "summary": step_trace.summarise(events, steps, wall_ms),
+        "kinds": step_trace.by_kind(events, steps),
+        "gaps": step_trace.idle_gaps(events, steps),
+        "dtoh": dtoh / steps,
+        "gpu": bool(planes),
+        "dir": root,
+    }
+
+
+def trace_text(results: list[dict]) -> str:
+    """The traced rows (trace_steps) as markdown, '' when none was traced."""
+    import step_trace
+
+    rows, kinds, gaps = [], [], []
+    for r in results:
+        t = r.get("trace")
+        if not t:
+            continue
+        label = f"{r['creature']} E = {r['E']}"
+        s = t["summary"]
+        traced = [s["kernels"], s["busy_ms"], s["busy_share"], s["gap_us"], t["dtoh"]]
+        rows.append([label, t["wall_ms"], *(traced if t["gpu"] else [""] * 5)])
+        kinds += [[label, k, n, ms] for k, (n, ms) in t["kinds"].items()]
+        g = t["gaps"]
+        if t["gpu"]:
+            gaps.append([label, g["idle_ms"], g["long"], g["long_ms"]])
+            gaps += [[f"{label}: before {n}", "", c, ms] for n, c, ms in g["top"]]
+    if not rows:
+        return ""
+    head = ["program", "wall ms/control step", "kernels/step", "busy ms/step", "busy share"]
+    text = (
+        "\nTrace of the shipped control step (a short chunk of the same program, no episode end "
+        "inside; `--trace-steps`):\n\n"
+        + common.markdown_table(head + ["idle us/kernel", "device-to-host copies/step"], rows)
+    )
+    return text + step_trace.trace_tables(kinds, gaps) + "\n"
 
 
 HEADERS = [
@@ -185,6 +279,7 @@ def main(argv=None) -> None:
         + common.markdown_table(HEADERS, [row(r) for r in results])
         + "\n"
         + full_table_estimate(results)
+        + trace_text(results)
     )
     common.emit("End-to-end train_chunk throughput vs lanes", body, args.no_write)
 

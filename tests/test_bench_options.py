@@ -24,3 +24,18 @@ def test_set_without_equals_is_refused_with_the_form(module, capsys):
         module.parse(["--set", "env.n_substeps"])
     err = capsys.readouterr().err
     assert "--set" in err and "'env.n_substeps': expected FIELD=VALUE" in err
+
+
+def test_trace_steps_option_and_its_table_by_hand():
+    assert end_to_end.parse([]).trace_steps == 0
+    with pytest.raises(SystemExit):
+        end_to_end.parse(["--trace-steps", "-1"])
+    summary = {"kernels": 2000.0, "busy_ms": 6.0, "busy_share": 0.75, "gap_us": 1.0}
+    gaps = {"idle_ms": 2.0, "long": 6.0, "long_ms": 1.5, "top": [("mul_m_kernel", 4.0, 0.5)]}
+    trace = {"wall_ms": 8.0, "summary": summary, "kinds": {"warp": (900.0, 3.0)},
+             "gaps": gaps, "dtoh": 6.0, "gpu": True}  # fmt: skip
+    text = end_to_end.trace_text([{"creature": "daisy4", "E": 3, "trace": trace}])
+    assert "| daisy4 E = 3 | 8 | 2,000 | 6 | 0.75 | 1 | 6 |" in text  # dtoh: 6 syncs per step
+    assert "| daisy4 E = 3 | warp | 900 | 3 |" in text
+    assert "| daisy4 E = 3: before mul_m_kernel |  | 4 | 0.5 |" in text
+    assert end_to_end.trace_text([{"creature": "daisy4", "E": 3, "trace": None}]) == ""
