@@ -133,7 +133,7 @@ def trace_steps(exp, state, steps: int) -> dict:
     from hebijax.sacx import agent
 
     chunk = agent.make_train_chunk(
-        exp.agent_config, exp.env_fns, steps, "trace_chunk", exp.per_lane_updates
+        exp.agent_config, exp.env_fns, steps, "trace_chunk", exp.per_lane_updates, exp.fixed_updates
     )
     keep = jax.tree.map(lambda x: x.copy(), state)  # the chunk donates its input
     fresh = lambda: jax.tree.map(lambda x: x.copy(), keep)  # noqa: E731

@@ -515,3 +515,40 @@ def test_learns_swing_up_on_most_seeds_and_reproduces_bitwise(env):
         if seed == 0:
             np.testing.assert_array_equal(_learning_curve(env, 10, seed), curve[:10])
     assert sum(v >= 0.75 for v in last5.values()) >= 3, last5
+
+
+def test_fixed_update_loop_equals_the_dynamic_loop_bitwise():
+    """U = 2 for every lane: the loop of static length behind one conditional (`_learn_fixed`,
+    update_loop="fixed") gives every bit of the state and the same update counts as the
+    floor(budget) loop. Learning starts at env step 20: chunk 1 (steps 1-30) runs 2 x 11
+    updates, chunk 2 (31-60) 2 x 30."""
+    env = _synthetic_env()
+    cfg = dataclasses.replace(CFG, scheduler="sac_u", learner_steps_per_env_step=2.0)
+    keys = jax.random.split(jax.random.key(3), 2)
+    assert agent.fixed_update_count(cfg, [2.0, 2.0]) == 2
+    out = {}
+    for fixed in (None, 2):
+        chunk = agent.make_train_chunk(cfg, env, 30, f"test_fixed_loop_{fixed}", False, fixed)
+        state, counts = agent.init(cfg, env, keys), []
+        for i in range(2):
+            state, m = chunk(state, jax.random.key(60 + i))
+            counts.append(int(m["learner"]["updates"][0]))
+        out[fixed] = (jax.device_get(state), counts)
+    assert out[None][1] == out[2][1] == [22, 60]
+    for a, b in zip(jax.tree.leaves(out[None][0]), jax.tree.leaves(out[2][0]), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_fixed_update_count_only_for_one_integer_u():
+    fixed = dataclasses.replace(CFG, update_loop="fixed")
+    assert agent.fixed_update_count(fixed, [4.0, 4.0, 4.0]) == 4
+    assert agent.fixed_update_count(fixed, [1.0]) == 1
+    assert agent.fixed_update_count(fixed, [0.5, 0.5]) is None  # fractional: the budget loop
+    assert agent.fixed_update_count(fixed, [2.5]) is None
+    assert agent.fixed_update_count(fixed, [1.0, 2.0]) is None  # lanes differ: per-lane loop
+    dynamic = dataclasses.replace(CFG, update_loop="dynamic")
+    assert agent.fixed_update_count(dynamic, [4.0]) is None
+    with pytest.raises(ValueError, match="update_loop.*allowed"):
+        dataclasses.replace(CFG, update_loop="static").validate()
+    with pytest.raises(ValueError, match="fixed_updates"):
+        agent.make_train_chunk(CFG, _synthetic_env(), 10, "bad", True, 2)

@@ -825,3 +825,22 @@ def test_lane_count_is_the_length_of_the_lane_layout(seeds, tasks, per_lane, arm
     names = tuple(f"t{i}" for i in range(tasks))
     assert lane_count(seeds, tasks, per_lane, arms) == expected
     assert len(lane_layout(names, seeds, per_lane, max(1, arms))) == expected
+
+
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        ([], 4),  # tiny's (the shipped) U = 4 for every lane: the loop of static length
+        (["--config.agent.learner_steps_per_env_step=1.0"], 1),
+        (["--config.agent.learner_steps_per_env_step=0.5"], None),  # fractional: budget loop
+        (["--config.agent.update_loop=dynamic"], None),
+        (["--config.arms=base;u1:learner_steps_per_env_step=1"], None),  # lanes differ in U
+    ],
+)
+def test_experiment_picks_the_fixed_update_loop_only_for_one_integer_u(args, expected, tmp_path):
+    from hebijax.experiment import build
+
+    cfg, built, *_ = train.parse_and_validate([TINY, *args, f"--workdir={tmp_path}"])
+    exp = build(cfg, built)
+    assert exp.fixed_updates == expected
+    assert exp.per_lane_updates == ("--config.arms" in " ".join(args))

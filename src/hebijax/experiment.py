@@ -235,12 +235,20 @@ class Experiment:
         """Whether the lanes differ in U (arms that set learner_steps_per_env_step)."""
         return len({float(u) for u in self.kl_init()[:, agent.LANE_ROW - 1]}) > 1
 
+    @property
+    def fixed_updates(self) -> int | None:
+        """Every lane's U when it is one integer and agent.update_loop is "fixed" (the updates'
+        loop then has a static length), else None."""
+        lane_u = self.kl_init()[:, agent.LANE_ROW - 1]
+        return agent.fixed_update_count(self.agent_config, lane_u)
+
     @functools.cached_property
     def train_chunk(self):
-        args, per_lane = (self.agent_config, self.env_fns, self.chunk_steps), self.per_lane_updates
+        args = (self.agent_config, self.env_fns, self.chunk_steps)
+        loop = dict(per_lane_updates=self.per_lane_updates, fixed_updates=self.fixed_updates)
         if self.mesh is not None:
-            return sharding.make_sharded_chunk(*args, self.mesh, per_lane_updates=per_lane)
-        return agent.make_train_chunk(*args, per_lane_updates=per_lane)
+            return sharding.make_sharded_chunk(*args, self.mesh, **loop)
+        return agent.make_train_chunk(*args, **loop)
 
     def chunk_key(self, chunk_index: int) -> jax.Array:
         """The key of chunk i: a pure function of (seed, i), so a resumed run replays exactly."""

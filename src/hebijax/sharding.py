@@ -200,6 +200,7 @@ def make_sharded_chunk(
     mesh: Mesh,
     name: str = "train_chunk_sharded",
     per_lane_updates: bool = False,
+    fixed_updates: int | None = None,
 ) -> Callable[[agent.TrainState, jax.Array], tuple[agent.TrainState, dict[str, Any]]]:
     """`train_chunk(state, key) -> (state, metrics)` with lanes split over the mesh's devices.
 
@@ -208,7 +209,7 @@ def make_sharded_chunk(
     lane's own key as in the unsharded chunk. The state is donated. The lane count is checked on
     the first call (E must be a multiple of the device count).
     """
-    chunk = agent.make_train_chunk(config, env, num_steps, name, per_lane_updates)
+    chunk = agent.make_train_chunk(config, env, num_steps, name, per_lane_updates, fixed_updates)
     spec = PartitionSpec(LANE_AXIS)
     # check_vma=False: the chunk's scan carries start as replicated zeros and become per-lane
     # values; nothing in the body is a collective, so the varying-axis check has nothing to find.

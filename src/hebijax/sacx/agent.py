@@ -31,7 +31,7 @@ import dataclasses
 import math
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import jax
@@ -69,6 +69,7 @@ PER_LANE_FIELDS = (
 # Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
 LANE_ROW = len(PER_LANE_FIELDS)
 LANE_BATCHING = ("vmap", "map")
+UPDATE_LOOPS = ("fixed", "dynamic")
 # Number of times each chunk function was traced, keyed by `make_train_chunk(..., name=)`.
 TRACE_COUNTS: Counter = Counter()
 
@@ -131,6 +132,12 @@ class AgentConfig:
     obs_offset: tuple[float, ...] | None = None  # fixed observation scaling (obs - offset) * scale
     obs_scale: tuple[float, ...] | None = None
     lane_batching: str = "vmap"  # "vmap" (parallel) or "map" (lax.map: bitwise lane-exact on CPU)
+    # The learner's loop per control step. "fixed": where every lane's U is the same integer (the
+    # shipped U = 4 and U = 1), exactly U updates behind one test of "learning has started"; a
+    # GPU reads one predicate back to the host per control step. "dynamic": a loop of
+    # floor(budget) updates, whose trip count the GPU reads back on every update (U + 1 reads).
+    # Both give the same results; fractional or per-lane U always runs the dynamic loop.
+    update_loop: str = "fixed"
     # Matmul precision of the networks (learner update and actor policy; hebijax.precision):
     # "default" lets a GPU use TF32, "highest" keeps full float32.
     matmul_precision: str = "default"
@@ -177,6 +184,7 @@ class AgentConfig:
         _require(self, "target_update", self.target_update in TARGET_UPDATES, TARGET_UPDATES)
         _require(self, "scheduler", self.scheduler in SCHEDULERS, SCHEDULERS)
         _require(self, "lane_batching", self.lane_batching in LANE_BATCHING, LANE_BATCHING)
+        _require(self, "update_loop", self.update_loop in UPDATE_LOOPS, UPDATE_LOOPS)
         _require(
             self,
             "matmul_precision",
@@ -727,6 +735,24 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
     return jax.lax.fori_loop(0, n, body, (st, acc))
 
 
+def _learn_fixed(parts: Parts, updates: int, st: TrainState, acc: dict):
+    """`_learn` for lanes that all have the same integer U = `updates`: floor(budget) is then 0
+    (learning not started) or U, so the U updates run in a loop of static length behind one
+    conditional. Same results as `_learn`; on a GPU one host read of a predicate per control step
+    instead of U + 1 (XLA reads a while loop's predicate back every trip when the trip count is
+    not static)."""
+    st, n_lanes = _budget(parts, st)
+
+    def body(_, carry):
+        s, a = carry
+        s, m = over_lanes(parts.config, lambda x: learner_update(parts, x))(s)
+        a = {k: a[k] + m[k] for k in LEARNER_DIAGNOSTICS} | {"count": a["count"] + 1}
+        return s, a
+
+    run = lambda carry: jax.lax.fori_loop(0, updates, body, carry)  # noqa: E731
+    return jax.lax.cond(n_lanes[0] > 0, run, lambda carry: carry, (st, acc))
+
+
 def _learn_per_lane(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
     """`_learn` for lanes that differ in U: the loop runs the largest count of the step, and a
     lane past its own count keeps its learner state and adds nothing to its diagnostics, so each
@@ -754,14 +780,29 @@ def _learn_per_lane(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState
     return jax.lax.fori_loop(0, jnp.max(n_lanes), body, (st, acc))
 
 
-def _chunk_step(parts: Parts, per_lane_updates: bool, carry, _):
+def _chunk_step(parts: Parts, per_lane_updates: bool, fixed_updates: int | None, carry, _):
     st, acc = carry
     st, record = over_lanes(parts.config, lambda s: act_step(parts, s))(st)
     done = st.actor.step_in_episode[0] == parts.env.episode_steps  # lock-step lanes
     reset = over_lanes(parts.config, lambda s: end_episode(parts, s))
     st = jax.lax.cond(done, reset, lambda s: s, st)
-    st, acc = (_learn_per_lane if per_lane_updates else _learn)(parts, st, acc)
+    if per_lane_updates:
+        st, acc = _learn_per_lane(parts, st, acc)
+    elif fixed_updates is not None:
+        st, acc = _learn_fixed(parts, fixed_updates, st, acc)
+    else:
+        st, acc = _learn(parts, st, acc)
     return (st, acc), record
+
+
+def fixed_update_count(config: AgentConfig, lane_u: Sequence[float]) -> int | None:
+    """The static update count for `_learn_fixed`: every lane's U (`lane_u`, the kl_init rows'
+    last column) when they are one integer and `config.update_loop == "fixed"`, else None."""
+    values = {float(u) for u in lane_u}
+    if config.update_loop != "fixed" or len(values) != 1:
+        return None
+    (u,) = values
+    return int(u) if u.is_integer() and u >= 1 else None
 
 
 def make_train_chunk(
@@ -770,6 +811,7 @@ def make_train_chunk(
     num_steps: int,
     name: str = "train_chunk",
     per_lane_updates: bool = False,
+    fixed_updates: int | None = None,
 ) -> Callable[[TrainState, jax.Array], tuple[TrainState, dict[str, Any]]]:
     """Jitted `train_chunk(state, key) -> (state, metrics)` advancing every lane by N steps.
 
@@ -777,6 +819,9 @@ def make_train_chunk(
     `per_lane_updates=False` (every lane has the same U, as without arms) the update count is
     decided once for all lanes; a program whose lanes differ in U needs `per_lane_updates=True`
     (`_learn_per_lane`: masked updates, so each lane equals a program at its own U).
+    `fixed_updates`: every lane's U, when it is one integer (`fixed_update_count`; the state's
+    `updates_per_step` must then hold it): the updates run as a loop of that static length
+    (`_learn_fixed`), with the same results.
 
     `key` is folded into every lane's own key (so lane i alone equals lane i in a batch). The
     state is donated. metrics: per-step records `rewards [E, N, K]`, `intention [E, N]`,
@@ -788,6 +833,11 @@ def make_train_chunk(
     """
     if num_steps < 1:
         raise ValueError(f"num_steps={num_steps}: need >= 1")
+    if fixed_updates is not None and (per_lane_updates or fixed_updates < 1):
+        raise ValueError(
+            f"fixed_updates={fixed_updates!r}: an int >= 1 (every lane's U), and only with "
+            "per_lane_updates=False"
+        )
     parts = build(config, env)
 
     def chunk(state: TrainState, key: jax.Array):
@@ -798,7 +848,7 @@ def make_train_chunk(
         e = state.env_steps.shape[0]
         count = jnp.zeros((e,) if per_lane_updates else (), jnp.int32)
         acc = {k: jnp.zeros((e,)) for k in LEARNER_DIAGNOSTICS} | {"count": count}
-        step = lambda carry, x: _chunk_step(parts, per_lane_updates, carry, x)
+        step = lambda carry, x: _chunk_step(parts, per_lane_updates, fixed_updates, carry, x)
         (state, acc), records = jax.lax.scan(step, (state, acc), None, length=num_steps)
         records = jax.tree.map(lambda x: jnp.swapaxes(x, 0, 1), records)  # [E, N, ...]
         count = acc["count"]
