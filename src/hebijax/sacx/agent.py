@@ -724,7 +724,12 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
     """Spend the accumulated U budget: floor(budget) vmapped updates, the same count for all
     lanes (every lane has the same U; `_learn_per_lane` when they differ)."""
     st, n_lanes = _budget(parts, st)
-    n = n_lanes[0]
+    return jax.lax.fori_loop(0, n_lanes[0], _update_all(parts), (st, acc))
+
+
+def _update_all(parts: Parts) -> Callable:
+    """The loop body of `_learn` and `_learn_fixed`: one vmapped update of every lane, its
+    diagnostics added to the chunk's sums."""
 
     def body(_, carry):
         s, a = carry
@@ -732,7 +737,7 @@ def _learn(parts: Parts, st: TrainState, acc: dict) -> tuple[TrainState, dict]:
         a = {k: a[k] + m[k] for k in LEARNER_DIAGNOSTICS} | {"count": a["count"] + 1}
         return s, a
 
-    return jax.lax.fori_loop(0, n, body, (st, acc))
+    return body
 
 
 def _learn_fixed(parts: Parts, updates: int, st: TrainState, acc: dict):
@@ -742,14 +747,7 @@ def _learn_fixed(parts: Parts, updates: int, st: TrainState, acc: dict):
     instead of U + 1 (XLA reads a while loop's predicate back every trip when the trip count is
     not static)."""
     st, n_lanes = _budget(parts, st)
-
-    def body(_, carry):
-        s, a = carry
-        s, m = over_lanes(parts.config, lambda x: learner_update(parts, x))(s)
-        a = {k: a[k] + m[k] for k in LEARNER_DIAGNOSTICS} | {"count": a["count"] + 1}
-        return s, a
-
-    run = lambda carry: jax.lax.fori_loop(0, updates, body, carry)  # noqa: E731
+    run = lambda carry: jax.lax.fori_loop(0, updates, _update_all(parts), carry)  # noqa: E731
     return jax.lax.cond(n_lanes[0] > 0, run, lambda carry: carry, (st, acc))
 
 
