@@ -219,16 +219,14 @@ def parse_warp_opt(text: str, error=None) -> tuple[str, int]:
 
 
 def with_warp_opt(creature, text: str):
-    """The (Warp-sized) creature with one field of its MJX Warp options replaced."""
-    name, value = parse_warp_opt(text)
-    model = creature.mjx_model
-    impl = model.opt._impl
-    if name not in type(impl).__dataclass_fields__:
-        allowed = ", ".join(sorted(type(impl).__dataclass_fields__))
-        raise SystemExit(f"--warp-opt {text!r}: {name!r} is not a Warp option; allowed: {allowed}")
-    old = getattr(impl, name)
-    new = impl.replace(**{name: type(old)(value)})
-    return dataclasses.replace(creature, mjx_model=model.replace(opt=model.opt.replace(_impl=new)))
+    """The (Warp-sized) creature with one of MJX's Warp options replaced
+    (`creatures.with_warp_opt`); SystemExit names a field it does not allow."""
+    from hebijax import creatures
+
+    try:
+        return creatures.with_warp_opt(creature, dict([parse_warp_opt(text)]))
+    except ValueError as err:
+        raise SystemExit(f"--warp-opt {text!r}: {err}") from None
 
 
 def trace_variant(

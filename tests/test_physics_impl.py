@@ -199,3 +199,34 @@ def test_warp_stops_printing_solver_iteration_limits_only(capfd):
     loud = dataclasses.replace(quiet, mjx_model=quiet.mjx_model.replace(opt=loud_opt))
     assert _printed_iteration_limits(loud, capfd) > 0
     assert _printed_iteration_limits(quiet, capfd) == 0
+
+
+def test_physics_warp_opt_parses_and_needs_warp_physics():
+    assert configs.parse_warp_opt("") == {}
+    assert configs.parse_warp_opt("graph_conditional=0, ccd_iterations=12") == {
+        "graph_conditional": 0,
+        "ccd_iterations": 12,
+    }
+    with pytest.raises(ConfigError, match=r"'warn_overflow' is not a Warp option; allowed"):
+        configs.parse_warp_opt("warn_overflow=0")
+    with pytest.raises(ConfigError, match="expected FIELD=INT, got 'graph_conditional=off'"):
+        configs.parse_warp_opt("graph_conditional=off")
+    cfg = configs.base_config()
+    cfg.physics_warp_opt = "graph_conditional=0"  # 'auto' runs JAX on this CPU
+    with pytest.raises(ConfigError, match=r"physics_warp_opt='graph_conditional=0': needs Warp"):
+        configs.validate(cfg)
+    with pytest.raises(ValueError, match="the creature's physics is 'jax'"):
+        creatures.with_warp_opt(creatures.load("daisy4"), {"graph_conditional": 0})
+    assert creatures.with_warp_opt(creatures.load("daisy4"), {}) is creatures.load("daisy4")
+
+
+@needs_warp
+def test_physics_warp_opt_reaches_the_experiments_warp_model():
+    cfg = configs.base_config()
+    cfg.physics_impl, cfg.num_seeds = "warp", 2
+    cfg.physics_warp_opt = "graph_conditional=0"
+    exp = experiment.build(cfg, configs.validate(cfg))
+    assert exp.creature.mjx_model.opt._impl.graph_conditional is False
+    cfg.physics_warp_opt = ""
+    shipped = experiment.build(cfg, configs.validate(cfg))
+    assert shipped.creature.mjx_model.opt._impl.graph_conditional is True

@@ -134,6 +134,9 @@ def base_config() -> ml_collections.ConfigDict:
     # records the one that ran). Same model and env, physics equal to 1e-5 in lane means;
     # benchmarks/NOTES.md and RESULTS.md compare them.
     c.physics_impl = "auto"
+    # Speed variants of MuJoCo Warp's own options, "field=int,..." (creatures.WARP_OPT_FIELDS,
+    # e.g. "graph_conditional=0"), when the physics is Warp; "" keeps MJX's defaults.
+    c.physics_warp_opt = ""
     # Hyper-parameter arms side by side in one program, each with all the run's lanes (same
     # seeds, so arm lanes are paired): "name:field=value,...;name2:..." over the per-lane agent
     # fields (agent.PER_LANE_FIELDS: the trust region, the saturation guard, the smoothness
@@ -234,6 +237,27 @@ def parse_physics_opt(text: str) -> dict[str, float]:
             sep = ""
         if not sep:
             raise ConfigError(f"config.physics_opt={text!r}: expected FIELD=NUMBER, got {item!r}")
+    return opt
+
+
+def parse_warp_opt(text: str) -> dict[str, int]:
+    """config.physics_warp_opt "a=1,b=0" -> {"a": 1, "b": 0}; ConfigError names a bad item."""
+    from hebijax import creatures
+
+    opt = {}
+    for item in (i.strip() for i in str(text).split(",") if i.strip()):
+        field, sep, value = (x.strip() for x in item.partition("="))
+        if field not in creatures.WARP_OPT_FIELDS:
+            raise ConfigError(
+                f"config.physics_warp_opt={text!r}: {field!r} is not a Warp option; allowed "
+                f"{list(creatures.WARP_OPT_FIELDS)}"
+            )
+        try:
+            opt[field] = int(value)
+        except ValueError:
+            sep = ""
+        if not sep:
+            raise ConfigError(f"config.physics_warp_opt={text!r}: expected FIELD=INT, got {item!r}")
     return opt
 
 
@@ -353,6 +377,13 @@ def validate(cfg) -> dict:
         raise ConfigError(
             f"config.physics_impl='warp' needs NVIDIA Warp: {creatures.WARP_INSTALL_HINT}"
         )
+    warp_opt = parse_warp_opt(cfg.get("physics_warp_opt", ""))
+    runs = creatures.resolve_physics_impl(impl, cfg.terrain)
+    if warp_opt and runs != "warp":
+        raise ConfigError(
+            f"config.physics_warp_opt={cfg.physics_warp_opt!r}: needs Warp physics, but "
+            f"config.physics_impl={impl!r} runs {runs!r} here"
+        )
     env_cfg = _dataclass_from_section(EnvConfig, cfg.env, "env")
     creature = creatures.with_physics(
         creature,
@@ -386,4 +417,5 @@ def validate(cfg) -> dict:
         AgentConfig, cfg.agent, "agent", total_env_steps=total_steps
     )
     arms = parse_arms(cfg.get("arms", ""), agent_cfg)
-    return {"creature": creature, "tasks": names, "env": env_cfg, "agent": agent_cfg, "arms": arms}
+    built = {"creature": creature, "tasks": names, "env": env_cfg, "agent": agent_cfg}
+    return built | {"arms": arms, "warp_opt": warp_opt}

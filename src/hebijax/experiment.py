@@ -262,6 +262,7 @@ def build(cfg, built: dict) -> Experiment:
     per_lane = bool(cfg.task_per_lane)
     lanes = lane_count(cfg.num_seeds, len(names), per_lane, len(built.get("arms", ())))
     creature = creatures.with_physics_impl(creature, cfg.get("physics_impl", "jax"), lanes)
+    creature = creatures.with_warp_opt(creature, built.get("warp_opt", {}))
     env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift, 1 if per_lane else 0)
     offset, scale = observation_scaling(creature, env_cfg)
     agent_cfg = dataclasses.replace(built["agent"], obs_offset=offset, obs_scale=scale)

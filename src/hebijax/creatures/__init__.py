@@ -37,6 +37,7 @@ __all__ = [
     "with_action_range",
     "with_physics",
     "with_physics_impl",
+    "with_warp_opt",
     "resolve_physics_impl",
 ]
 
@@ -238,6 +239,38 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
     sizes = (("naconmax", contacts * worlds), ("njmax", rows))
     model = quiet_iteration_limits(mjx.put_model(m, impl="warp"))
     return dataclasses.replace(creature, mjx_model=model, data_sizes=sizes)
+
+
+# MJX's Warp options (`model.opt._impl`) that `with_warp_opt` may set: integer or on/off settings
+# of MuJoCo Warp's solver, collision and graph capture, none of which changes the model.
+WARP_OPT_FIELDS = (
+    "graph_conditional",
+    "ccd_iterations",
+    "broadphase",
+    "broadphase_filter",
+    "noslip_iterations",
+    "sdf_initpoints",
+    "sdf_iterations",
+    "contact_sensor_maxmatch",
+)
+
+
+def with_warp_opt(creature: Creature, opt: dict[str, int]) -> Creature:
+    """The Warp creature (`with_physics_impl(..., "warp")`) with MJX Warp options replaced,
+    e.g. {"graph_conditional": 0}: MuJoCo Warp then runs the solver's fixed iteration count
+    without a CUDA graph conditional (converged worlds skip their work). ValueError names a field
+    outside WARP_OPT_FIELDS, or a creature that is not on Warp."""
+    if not opt:
+        return creature
+    if creature.physics_impl != "warp":
+        raise ValueError(f"Warp options {opt}: the creature's physics is {creature.physics_impl!r}")
+    bad = sorted(set(opt) - set(WARP_OPT_FIELDS))
+    if bad:
+        raise ValueError(f"Warp options {bad}: allowed {list(WARP_OPT_FIELDS)}")
+    model = creature.mjx_model
+    impl = model.opt._impl
+    new = impl.replace(**{k: type(getattr(impl, k))(v) for k, v in opt.items()})
+    return dataclasses.replace(creature, mjx_model=model.replace(opt=model.opt.replace(_impl=new)))
 
 
 def quiet_iteration_limits(model: mjx.Model) -> mjx.Model:
