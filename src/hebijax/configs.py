@@ -219,46 +219,38 @@ def parse_physics_opt(text: str) -> dict[str, float]:
     """config.physics_opt "a=1,b=2" -> {"a": 1.0, "b": 2.0}; ConfigError names a bad item."""
     import mujoco
 
-    opt = {}
     default = mujoco.MjOption()
     allowed = [n for n in dir(default) if not n.startswith("_") and n != "timestep"]
     allowed = sorted(n for n in allowed if isinstance(getattr(default, n), int | float))
-    for item in (i.strip() for i in str(text).split(",") if i.strip()):
-        field, sep, value = item.partition("=")
-        field = field.strip()
-        if field not in allowed:
-            raise ConfigError(
-                f"config.physics_opt={text!r}: {field!r} is not a scalar MjModel.opt field; "
-                f"allowed {allowed} (the step is config.env.n_substeps)"
-            )
-        try:
-            opt[field] = float(value)
-        except ValueError:
-            sep = ""
-        if not sep:
-            raise ConfigError(f"config.physics_opt={text!r}: expected FIELD=NUMBER, got {item!r}")
-    return opt
+    why = "is not a scalar MjModel.opt field"
+    tail = " (the step is config.env.n_substeps)"
+    return _field_values("physics_opt", text, allowed, why, tail, float, "NUMBER")
 
 
 def parse_warp_opt(text: str) -> dict[str, int]:
     """config.physics_warp_opt "a=1,b=0" -> {"a": 1, "b": 0}; ConfigError names a bad item."""
     from hebijax import creatures
 
-    opt = {}
+    allowed = list(creatures.WARP_OPT_FIELDS)
+    return _field_values("physics_warp_opt", text, allowed, "is not a Warp option", "", int, "INT")
+
+
+def _field_values(name: str, text: str, allowed: list, why: str, tail: str, convert, form: str):
+    """config.<name> "a=1,b=2" -> {"a": convert("1"), ...}; ConfigError names a field outside
+    `allowed` ("<field> <why>; allowed [...]<tail>") or an item not of the form FIELD=<form>."""
+    values = {}
     for item in (i.strip() for i in str(text).split(",") if i.strip()):
-        field, sep, value = (x.strip() for x in item.partition("="))
-        if field not in creatures.WARP_OPT_FIELDS:
-            raise ConfigError(
-                f"config.physics_warp_opt={text!r}: {field!r} is not a Warp option; allowed "
-                f"{list(creatures.WARP_OPT_FIELDS)}"
-            )
+        field, sep, value = item.partition("=")
+        field = field.strip()
+        if field not in allowed:
+            raise ConfigError(f"config.{name}={text!r}: {field!r} {why}; allowed {allowed}{tail}")
         try:
-            opt[field] = int(value)
+            values[field] = convert(value.strip())
         except ValueError:
             sep = ""
         if not sep:
-            raise ConfigError(f"config.physics_warp_opt={text!r}: expected FIELD=INT, got {item!r}")
-    return opt
+            raise ConfigError(f"config.{name}={text!r}: expected FIELD={form}, got {item!r}")
+    return values
 
 
 def split_arms(text: str) -> list[tuple[str, str]]:
