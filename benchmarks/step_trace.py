@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import contextlib
 import dataclasses
 import glob
 import os
@@ -188,6 +189,12 @@ def parse(argv=None):
         help="a variant 'FIELD=INT' of MJX's Warp options (opt._impl: graph_conditional, "
         "ccd_iterations, ...) on the shipped model, traced after the --opt variants (--impl warp)",
     )
+    p.add_argument(
+        "--refresh-forward",
+        action="store_true",
+        help="also trace the shipped model with the control step's refresh as a whole "
+        "mjx.forward (env.py before session 39), last",
+    )
     p.add_argument("--base", type=float, default=None, help="kernels per step at 1 solver trip")
     p.add_argument("--per-trip", type=float, default=None, help="kernels each further trip adds")
     p.add_argument("--trace-dir", default=None, help="keep the traces here (default: a tmp dir)")
@@ -227,6 +234,22 @@ def with_warp_opt(creature, text: str):
         return creatures.with_warp_opt(creature, dict([parse_warp_opt(text)]))
     except ValueError as err:
         raise SystemExit(f"--warp-opt {text!r}: {err}") from None
+
+
+@contextlib.contextmanager
+def forward_refresh():
+    """env's refresh after the substeps as a whole mjx.forward, as it was before session 39
+    (under Warp: collision and the constraint solve once more per control step), for A/B."""
+    from mujoco import mjx
+
+    from hebijax import env as henv
+
+    shipped = henv._refresh
+    henv._refresh = lambda creature, model, data: mjx.forward(model, data)
+    try:
+        yield
+    finally:
+        henv._refresh = shipped
 
 
 def trace_variant(
@@ -301,11 +324,17 @@ def main(argv=None) -> None:
     creature = creatures.load(args.creature)
     rows, tops, kinds, gaps = [], [], [], []
     root = args.trace_dir or tempfile.mkdtemp(prefix="step_trace_")
-    variants = [(o, "") for o in args.opt or [""]] + [("", w) for w in args.warp_opt or []]
-    for i, (opt_text, warp_opt) in enumerate(variants):
+    variants = [(o, "", False) for o in args.opt or [""]]
+    variants += [("", w, False) for w in args.warp_opt or []]
+    variants += [("", "", True)] if args.refresh_forward else []
+    for i, (opt_text, warp_opt, old_refresh) in enumerate(variants):
         start = time.perf_counter()
-        wall_ms, events, planes = trace_variant(creature, opt_text, args, f"{root}/v{i}", warp_opt)
+        with forward_refresh() if old_refresh else contextlib.nullcontext():
+            wall_ms, events, planes = trace_variant(
+                creature, opt_text, args, f"{root}/v{i}", warp_opt
+            )
         label = opt_text or (f"warp {warp_opt}" if warp_opt else "shipped")
+        label = "refresh = mjx.forward" if old_refresh else label
         if not planes:
             backend = jax.default_backend()
             print(f"step_trace: {label}: no /device:GPU plane in the trace (backend {backend}); "

@@ -11,6 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from mujoco import mjx
 
 from hebijax import configs, creatures, experiment
 from hebijax import env as henv
@@ -130,6 +131,58 @@ def test_warp_env_matches_jax_env_lane_by_lane():
         np.abs(obs_w - obs_j).max() < 0.05
     )  # scaled and raw readings, float32 chaos over 30 steps
     assert np.abs(obs_w - obs_j).mean() < 1e-3
+
+
+def test_dof_ancestry_and_com_vel_by_hand():
+    # A free body with a hinge child: the child moves with the root's 6 dofs and its own; the
+    # root with its own 6 only. cvel sums cdof x qvel down the tree (mj_comVel).
+    import mujoco
+
+    mj = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><body><freejoint/><geom size='.1'/>"
+        "<body pos='0 0 .3'><joint type='hinge' axis='0 1 0'/><geom size='.1'/></body>"
+        "</body></worldbody></mujoco>"
+    )
+    above = henv._dof_ancestry(mj)[..., 0]  # [nbody 3, nv 7]
+    np.testing.assert_array_equal(above, [[0] * 7, [1] * 6 + [0], [1] * 7])
+    cdof = jnp.arange(42.0).reshape(7, 6)
+    qvel = jnp.array([1.0, 0, 0, 0, 0, 0, 2.0])
+    d = mjx.make_data(mj).replace(cdof=cdof, qvel=qvel)
+    cvel = henv._com_vel(mj, d)
+    np.testing.assert_array_equal(cvel[0], np.zeros(6))
+    np.testing.assert_array_equal(cvel[1], cdof[0])  # the root: dof 0 alone moves
+    np.testing.assert_array_equal(cvel[2], cdof[0] + 2 * cdof[6])
+    # and on a creature it is mjx.com_vel's (the JAX implementation) after some motion
+    c = creatures.load("daisy4")
+    rng = np.random.default_rng(0)
+    data = c.make_data().replace(
+        qpos=jnp.asarray(c.spec.init_qpos, jnp.float32),
+        qvel=jnp.asarray(rng.normal(size=c.mj_model.nv), jnp.float32),
+    )
+    data = mjx.com_pos(c.mjx_model, mjx.kinematics(c.mjx_model, data))
+    want = mjx.com_vel(c.mjx_model, data).cvel
+    np.testing.assert_allclose(henv._com_vel(c.mj_model, data), want, atol=1e-5)
+
+
+@needs_warp
+def test_warp_refresh_is_a_forward_for_every_field_the_env_reads():
+    # Under Warp the control step's refresh is kinematics + com_pos + _com_vel, not a whole
+    # mjx.forward (collision and the solve again): the fields sensing, privileged metrics and
+    # rendering read are the forward's, after a few steps of random motion.
+    c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=1)
+    m = c.mjx_model
+    rng = np.random.default_rng(0)
+    data = c.make_data().replace(
+        qpos=jnp.asarray(c.spec.init_qpos, jnp.float32),
+        qvel=jnp.asarray(rng.normal(size=c.mj_model.nv), jnp.float32),
+    )
+    data = jax.jit(lambda d: jax.lax.fori_loop(0, 5, lambda _, x: mjx.step(m, x), d))(data)
+    full = jax.jit(mjx.forward)(m, data)
+    light = jax.jit(lambda d: henv._refresh(c, m, d))(data)
+    for field in ("xpos", "xmat", "site_xpos", "site_xmat", "subtree_com", "cdof", "cvel"):
+        want, got = np.asarray(getattr(full, field)), np.asarray(getattr(light, field))
+        np.testing.assert_allclose(got, want, atol=1e-5, err_msg=field)
+    assert np.abs(np.asarray(full.cvel)).max() > 0.1  # it moved: the check can see a zero cvel
 
 
 @needs_warp

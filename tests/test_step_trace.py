@@ -160,3 +160,24 @@ def test_warp_opt_parses_field_int_and_needs_warp():
         st.parse(["--impl", "warp", "--warp-opt", "graph_conditional"])
     args = st.parse(["--impl", "warp", "--warp-opt", "graph_conditional=0"])
     assert args.warp_opt == ["graph_conditional=0"]
+
+
+def test_refresh_forward_swaps_the_refresh_for_a_whole_forward_and_restores_it():
+    import jax.numpy as jnp
+    from mujoco import mjx
+
+    from hebijax import creatures
+    from hebijax import env as henv
+
+    shipped = henv._refresh
+    c = creatures.load("daisy4")
+    data = c.make_data().replace(qpos=jnp.asarray(c.spec.init_qpos, jnp.float32))
+    with st.forward_refresh():
+        assert henv._refresh is not shipped
+        out = henv._refresh(c, c.mjx_model, data)
+    assert henv._refresh is shipped
+    # a whole forward: the constraint solve ran (contacts of the resting pose), as the
+    # shipped refresh (kinematics and com frames only) does not
+    assert float(jnp.abs(out.qfrc_constraint).max()) > 0
+    assert float(jnp.abs(shipped(c, c.mjx_model, data).qfrc_constraint).max()) == 0
+    assert st.parse(["--refresh-forward"]).refresh_forward

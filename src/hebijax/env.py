@@ -221,16 +221,39 @@ def _model(creature, state: EnvState) -> mjx.Model:
     return creature.mjx_model.replace(**state.model_fields)
 
 
-def _refresh(model: mjx.Model, data: mjx.Data) -> mjx.Data:
-    """Kinematics and com velocities of the current qpos/qvel (mjx.step leaves them stale).
+def _refresh(creature, model: mjx.Model, data: mjx.Data) -> mjx.Data:
+    """Kinematics, com frames and com velocities of the current qpos/qvel (mjx.step leaves them
+    one physics step stale).
 
-    MJX's Warp implementation has no separate com_vel, so there it is a whole mjx.forward (its
-    contacts and constraint forces are then of the new state too; nothing here reads them)."""
-    if model.impl == mjx.Impl.WARP:
-        return mjx.forward(model, data)
+    MJX's Warp implementation has kinematics and com_pos but no com_vel; there `cvel` comes from
+    `_com_vel` (not a whole mjx.forward: collision and the constraint solve again, ~1/11 of a
+    control step's physics, for nothing read here). `cdof_dot` then stays stale: nothing reads it
+    and the next mjx.step recomputes it."""
     data = mjx.kinematics(model, data)
     data = mjx.com_pos(model, data)
+    if model.impl == mjx.Impl.WARP:
+        return data.replace(cvel=_com_vel(creature.mj_model, data))
     return mjx.com_vel(model, data)
+
+
+def _com_vel(mj_model, data: mjx.Data) -> jax.Array:
+    """Body velocities `cvel` [nbody, 6] (ω, v at the subtree com of the body's root), as
+    MuJoCo's mj_comVel sums them down the tree: every dof's motion axis `cdof` [nv, 6] (all in
+    the same com-based world frame) times its qvel, over the dofs of the body and its ancestors.
+    Elementwise, not a matmul, so no matmul precision (TF32 on a GPU) rounds it."""
+    above = _dof_ancestry(mj_model)  # [nbody, nv, 1]: 1 where dof j moves body b
+    return (above * (data.cdof * data.qvel[:, None])[None]).sum(axis=1)
+
+
+def _dof_ancestry(mj_model) -> np.ndarray:
+    """[nbody, nv, 1] float32: 1 where dof j belongs to body b or to one of its ancestors."""
+    out = np.zeros((mj_model.nbody, mj_model.nv, 1), np.float32)
+    for body in range(1, mj_model.nbody):
+        b = body
+        while b > 0:  # the world body (0) has no dofs
+            out[body, mj_model.dof_bodyid == b, 0] = 1.0
+            b = mj_model.body_parentid[b]
+    return out
 
 
 def _sample_target(key, config: EnvConfig, origin_xy) -> jax.Array:
@@ -260,7 +283,7 @@ def _reset(creature, config: EnvConfig, key: jax.Array):
     model = creature.mjx_model.replace(**fields)
     qpos = jnp.asarray(spec.init_qpos, jnp.float32)
     data = creature.make_data().replace(qpos=qpos)
-    data = _refresh(model, data)
+    data = _refresh(creature, model, data)
     params = _actuator_params(creature, config, k_act)
     alpha = jnp.asarray(spec.default_pose, jnp.float32)
     lay = sensors.layout(creature)
@@ -419,7 +442,7 @@ def _step(creature, config: EnvConfig, state: EnvState, action):
         body, (state.data, a_state, params), None, length=config.n_substeps
     )
     a_state = act.thermal_slow_step(params, a_state, config.control_dt)
-    data = _refresh(model, data)
+    data = _refresh(creature, model, data)
     key, k_noise = jax.random.split(state.key)
     fields = state.model_fields
     if spec.terrain == "pedestals":  # the periodic field follows the robot (creatures.terrain)
