@@ -164,7 +164,6 @@ def test_warp_opt_parses_field_int_and_needs_warp():
 
 def test_refresh_forward_swaps_the_refresh_for_a_whole_forward_and_restores_it():
     import jax.numpy as jnp
-    from mujoco import mjx
 
     from hebijax import creatures
     from hebijax import env as henv

@@ -245,6 +245,9 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
 # of MuJoCo Warp's solver, collision and graph capture, none of which changes the model.
 WARP_OPT_FIELDS = (
     "graph_conditional",
+    # Warp's JaxCallableGraphMode: 2 Warp captures (default); 0 none (27x slower env step) and 1
+    # (JAX captures) fails with a CUDA error (H200, session 39, benchmarks/NOTES.md): for A/B only
+    "graph_mode",
     "ccd_iterations",
     "broadphase",
     "broadphase_filter",
