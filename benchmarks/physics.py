@@ -90,10 +90,13 @@ def raw_rollout(model, steps: int):
 
 
 def timed(fn, args_fn, reps: int) -> tuple[float, float, float]:
-    """(trace+lower s, compile s, median run s) of fn at fresh args from args_fn()."""
+    """(trace+lower s, compile s, median run s) of fn at fresh args from args_fn(), after one
+    untimed call: a program's first call also loads MuJoCo Warp's modules and captures its CUDA
+    graphs (before session 39 that call was timed, and with --reps 2 the median was it)."""
     import jax
 
     compiled, lower_s, compile_s = common.aot_compile(fn, *args_fn())
+    jax.block_until_ready(compiled(*args_fn()))  # warm-up, untimed
     times = []
     for _ in range(reps):
         args = args_fn()

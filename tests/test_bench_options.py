@@ -39,3 +39,24 @@ def test_trace_steps_option_and_its_table_by_hand():
     assert "| daisy4 E = 3 | warp | 900 | 3 |" in text
     assert "| daisy4 E = 3: before mul_m_kernel |  | 4 | 0.5 |" in text
     assert end_to_end.trace_text([{"creature": "daisy4", "E": 3, "trace": None}]) == ""
+
+
+def test_physics_timed_leaves_the_first_call_untimed(monkeypatch):
+    # A program's first call also loads Warp's modules and captures its CUDA graphs; with
+    # --reps 2 a timed first call was the reported median. Here the first call sleeps 0.3 s.
+    import time
+
+    import common
+    import physics
+
+    calls = []
+
+    def compiled(x):
+        calls.append(x)
+        time.sleep(0.3 if len(calls) == 1 else 0.0)
+        return x
+
+    monkeypatch.setattr(common, "aot_compile", lambda fn, *args: (compiled, 0.5, 1.5))
+    lower_s, compile_s, run_s = physics.timed(None, lambda: (1,), reps=2)
+    assert (lower_s, compile_s) == (0.5, 1.5)
+    assert len(calls) == 3 and run_s < 0.1
