@@ -186,6 +186,40 @@ def test_warp_refresh_is_a_forward_for_every_field_the_env_reads():
 
 
 @needs_warp
+def test_warp_rollout_is_bitwise_the_one_with_a_whole_forward_refresh(monkeypatch):
+    # The next mjx.step recomputes everything the old refresh's mjx.forward wrote (contacts,
+    # forces, accelerations) and reads nothing else of it, so the physics and the observations
+    # are the same to the bit (Warp's CPU kernels): Warp runs before session 39 stand as they are.
+    c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
+    cfg = henv.EnvConfig()
+    keys = jax.random.split(jax.random.key(3), 2)
+    low, high = np.asarray(c.spec.action_low), np.asarray(c.spec.action_high)
+    u = np.asarray(jax.random.uniform(jax.random.key(4), (10, 2, c.spec.act_dim)))
+    actions = jnp.asarray(low + (high - low) * u)  # [T, B, A]
+
+    def make_rollout():  # a new function per trace: jit caches by function
+        def rollout():
+            s, _, _ = jax.vmap(lambda k: henv.reset(c, cfg, k))(keys)
+
+            def body(s, a):
+                s, obs, _, _ = jax.vmap(lambda s_, a_: henv.step(c, cfg, s_, a_))(s, a)
+                return s, (obs, s.data.qpos, s.data.qvel)
+
+            return jax.lax.scan(body, s, actions)[1]
+
+        return jax.jit(rollout)
+
+    shipped = make_rollout()
+    assert shipped.lower().as_text().count("stablehlo.custom_call") == 5  # 2 reset, 3 step
+    new = shipped()
+    monkeypatch.setattr(henv, "_refresh", lambda creature, model, data: mjx.forward(model, data))
+    old_fn = make_rollout()
+    assert old_fn.lower().as_text().count("stablehlo.custom_call") == 3  # a forward each
+    for a, b in zip(new, old_fn(), strict=True):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+
+
+@needs_warp
 def test_experiment_sizes_warp_for_all_its_lanes():
     cfg = configs.base_config()
     cfg.physics_impl, cfg.num_seeds = "warp", 3
