@@ -298,6 +298,13 @@ def test_physics_warp_opt_parses_and_needs_warp_physics():
         configs.parse_warp_opt("warn_overflow=0")
     with pytest.raises(ConfigError, match="expected FIELD=INT, got 'graph_conditional=off'"):
         configs.parse_warp_opt("graph_conditional=off")
+    assert configs.parse_warp_opt("graph_mode=0") == {"graph_mode": 0}
+    with pytest.raises(
+        ConfigError, match=r"physics_warp_opt='graph_mode=1': graph_mode=1: allowed \(0, 2, 3, 4\)"
+    ):
+        configs.parse_warp_opt("graph_mode=1")
+    with pytest.raises(ValueError, match=r"graph_mode=7: allowed \(0, 2, 3, 4\)$"):
+        creatures.check_warp_opt_values({"graph_mode": 7, "ccd_iterations": 1})
     cfg = configs.base_config()
     cfg.physics_warp_opt = "graph_conditional=0"  # 'auto' runs JAX on this CPU
     with pytest.raises(ConfigError, match=r"physics_warp_opt='graph_conditional=0': needs Warp"):

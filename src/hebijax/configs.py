@@ -232,7 +232,12 @@ def parse_warp_opt(text: str) -> dict[str, int]:
     from hebijax import creatures
 
     allowed = list(creatures.WARP_OPT_FIELDS)
-    return _field_values("physics_warp_opt", text, allowed, "is not a Warp option", "", int, "INT")
+    opt = _field_values("physics_warp_opt", text, allowed, "is not a Warp option", "", int, "INT")
+    try:
+        creatures.check_warp_opt_values(opt)
+    except ValueError as err:
+        raise ConfigError(f"config.physics_warp_opt={text!r}: {err}") from None
+    return opt
 
 
 def _field_values(name: str, text: str, allowed: list, why: str, tail: str, convert, form: str):

@@ -256,6 +256,22 @@ WARP_OPT_FIELDS = (
     "sdf_iterations",
     "contact_sensor_maxmatch",
 )
+# Values a Warp option may take where only some run: graph_mode 1 (XLA captures Warp's kernels
+# into its command buffer) fails with CUDA_ERROR_NOT_SUPPORTED ("Failed to create a child graph
+# node"), with the graph conditional on or off (jax 0.11.2, warp-lang 1.18.0, H200, session 39);
+# 3 and 4 (Warp's staged captures) are Warp's documented modes, not measured here.
+WARP_OPT_VALUES = {"graph_mode": (0, 2, 3, 4)}
+
+
+def check_warp_opt_values(opt: dict[str, int]) -> None:
+    """ValueError naming the first option whose value is outside WARP_OPT_VALUES."""
+    for field, value in opt.items():
+        allowed = WARP_OPT_VALUES.get(field)
+        if allowed is not None and value not in allowed:
+            raise ValueError(
+                f"{field}={value}: allowed {allowed}"
+                + (" (1 fails on the GPU: benchmarks/NOTES.md, session 39)" if value == 1 else "")
+            )
 
 
 def with_warp_opt(creature: Creature, opt: dict[str, int]) -> Creature:
@@ -270,6 +286,7 @@ def with_warp_opt(creature: Creature, opt: dict[str, int]) -> Creature:
     bad = sorted(set(opt) - set(WARP_OPT_FIELDS))
     if bad:
         raise ValueError(f"Warp options {bad}: allowed {list(WARP_OPT_FIELDS)}")
+    check_warp_opt_values(opt)
     model = creature.mjx_model
     impl = model.opt._impl
     new = impl.replace(**{k: type(getattr(impl, k))(v) for k, v in opt.items()})
