@@ -226,9 +226,10 @@ def _refresh(creature, model: mjx.Model, data: mjx.Data) -> mjx.Data:
     one physics step stale).
 
     MJX's Warp implementation has kinematics and com_pos but no com_vel; there `cvel` comes from
-    `_com_vel` (not a whole mjx.forward: collision and the constraint solve again, ~1/11 of a
-    control step's physics, for nothing read here). `cdof_dot` then stays stale: nothing reads it
-    and the next mjx.step recomputes it."""
+    `_com_vel`, not a whole mjx.forward (collision and the constraint solve again, for nothing
+    read here, and one more 552-array Warp call: 1.6 of 6.6 ms of a 15-lane env step on an H200,
+    benchmarks/NOTES.md session 39). `cdof_dot` stays stale: nothing reads it and the next
+    mjx.step recomputes it. The rollout is bitwise the old one (tests/test_physics_impl.py)."""
     data = mjx.kinematics(model, data)
     data = mjx.com_pos(model, data)
     if model.impl == mjx.Impl.WARP:
