@@ -195,6 +195,12 @@ def parse(argv=None):
         help="also trace the shipped model with the control step's refresh as a whole "
         "mjx.forward (env.py before session 39), last",
     )
+    p.add_argument(
+        "--substep-loop",
+        action="store_true",
+        help="also trace the shipped model with the env's Warp substeps in a loop, not unrolled "
+        "(env.py before session 39), last",
+    )
     p.add_argument("--base", type=float, default=None, help="kernels per step at 1 solver trip")
     p.add_argument("--per-trip", type=float, default=None, help="kernels each further trip adds")
     p.add_argument("--trace-dir", default=None, help="keep the traces here (default: a tmp dir)")
@@ -250,6 +256,19 @@ def forward_refresh():
         yield
     finally:
         henv._refresh = shipped
+
+
+@contextlib.contextmanager
+def substep_loop():
+    """env's Warp substeps as a loop (`env.UNROLL_WARP_SUBSTEPS` off), as before session 39."""
+    from hebijax import env as henv
+
+    shipped = henv.UNROLL_WARP_SUBSTEPS
+    henv.UNROLL_WARP_SUBSTEPS = False
+    try:
+        yield
+    finally:
+        henv.UNROLL_WARP_SUBSTEPS = shipped
 
 
 def trace_variant(
@@ -324,17 +343,18 @@ def main(argv=None) -> None:
     creature = creatures.load(args.creature)
     rows, tops, kinds, gaps = [], [], [], []
     root = args.trace_dir or tempfile.mkdtemp(prefix="step_trace_")
-    variants = [(o, "", False) for o in args.opt or [""]]
-    variants += [("", w, False) for w in args.warp_opt or []]
-    variants += [("", "", True)] if args.refresh_forward else []
-    for i, (opt_text, warp_opt, old_refresh) in enumerate(variants):
+    variants = [(o, "", "") for o in args.opt or [""]]
+    variants += [("", w, "") for w in args.warp_opt or []]
+    variants += [("", "", "refresh = mjx.forward")] if args.refresh_forward else []
+    variants += [("", "", "substeps in a loop")] if args.substep_loop else []
+    old_code = {"refresh = mjx.forward": forward_refresh, "substeps in a loop": substep_loop}
+    for i, (opt_text, warp_opt, old) in enumerate(variants):
         start = time.perf_counter()
-        with forward_refresh() if old_refresh else contextlib.nullcontext():
+        with old_code[old]() if old else contextlib.nullcontext():
             wall_ms, events, planes = trace_variant(
                 creature, opt_text, args, f"{root}/v{i}", warp_opt
             )
-        label = opt_text or (f"warp {warp_opt}" if warp_opt else "shipped")
-        label = "refresh = mjx.forward" if old_refresh else label
+        label = old or opt_text or (f"warp {warp_opt}" if warp_opt else "shipped")
         if not planes:
             backend = jax.default_backend()
             print(f"step_trace: {label}: no /device:GPU plane in the trace (backend {backend}); "

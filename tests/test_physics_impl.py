@@ -6,6 +6,7 @@ elsewhere they are skipped with the reason.
 
 import ctypes
 import dataclasses
+import re
 
 import jax
 import jax.numpy as jnp
@@ -210,13 +211,62 @@ def test_warp_rollout_is_bitwise_the_one_with_a_whole_forward_refresh(monkeypatc
         return jax.jit(rollout)
 
     shipped = make_rollout()
-    assert shipped.lower().as_text().count("stablehlo.custom_call") == 5  # 2 reset, 3 step
+    # reset: kinematics, com_pos; step: 10 unrolled substeps, kinematics, com_pos
+    assert shipped.lower().as_text().count("stablehlo.custom_call") == 14
     new = shipped()
     monkeypatch.setattr(henv, "_refresh", lambda creature, model, data: mjx.forward(model, data))
     old_fn = make_rollout()
-    assert old_fn.lower().as_text().count("stablehlo.custom_call") == 3  # a forward each
+    assert old_fn.lower().as_text().count("stablehlo.custom_call") == 12  # a forward each
     for a, b in zip(new, old_fn(), strict=True):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+
+
+def _broadcasts_per_control_step(hlo: str) -> int:
+    """Broadcast and iota fusions a compiled vmap(env.step) runs per call: those of the body of
+    the 10-trip substep loop, if any, count ten times."""
+    pattern = r"calls=%?wrapped_(?:broadcast|iota)"
+    total = len(re.findall(pattern, hlo))
+    loop = re.search(r"body=%([\w.\-]+)[^\n]*\"known_trip_count\":\{\"n\":\"10\"\}", hlo)
+    if loop is None:
+        return total
+    start = hlo.index(loop.group(1) + " (")
+    in_body = len(re.findall(pattern, hlo[start : hlo.index("\n}\n", start)]))
+    return total + 9 * in_body
+
+
+@needs_warp
+def test_warp_substeps_unrolled_make_the_calls_constants_once_per_step(monkeypatch):
+    # In a loop, every substep re-made the uniform constant arrays MJX's Warp call takes (one
+    # broadcast kernel each); unrolled, once per control step. Same physics to float rounding.
+    c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
+    assert henv._substep_unroll(c.mjx_model, 10) == 10
+    assert henv._substep_unroll(creatures.load("daisy4").mjx_model, 10) == 1  # JAX: a loop
+    cfg = henv.EnvConfig()
+    keys = jax.random.split(jax.random.key(3), 2)
+    low, high = np.asarray(c.spec.action_low), np.asarray(c.spec.action_high)
+    u = np.asarray(jax.random.uniform(jax.random.key(4), (20, 2, c.spec.act_dim)))
+    actions = jnp.asarray(low + (high - low) * u)  # [T, B, A]
+    states = jax.jit(jax.vmap(lambda k: henv.reset(c, cfg, k)[0]))(keys)
+
+    def compiled_step_and_rollout():  # new functions per trace: jit caches by function
+        step = jax.vmap(lambda s, a: henv.step(c, cfg, s, a)[0])
+        hlo = jax.jit(step).lower(states, actions[0]).compile().as_text()
+
+        def body(s, a):
+            s, obs, _, _ = jax.vmap(lambda s_, a_: henv.step(c, cfg, s_, a_))(s, a)
+            return s, (obs, s.data.qpos)
+
+        return hlo, jax.jit(lambda s: jax.lax.scan(body, s, actions)[1])(states)
+
+    hlo_unrolled, (obs_u, qpos_u) = compiled_step_and_rollout()
+    monkeypatch.setattr(henv, "UNROLL_WARP_SUBSTEPS", False)
+    hlo_loop, (obs_l, qpos_l) = compiled_step_and_rollout()
+    made_unrolled = _broadcasts_per_control_step(hlo_unrolled)
+    made_in_loop = _broadcasts_per_control_step(hlo_loop)
+    assert '"known_trip_count":{"n":"10"}' not in hlo_unrolled
+    assert 3 * made_unrolled < made_in_loop, (made_unrolled, made_in_loop)
+    np.testing.assert_allclose(qpos_u, qpos_l, atol=1e-4)  # 20 control steps, float chaos
+    assert np.abs(np.asarray(obs_u) - np.asarray(obs_l)).mean() < 1e-4
 
 
 @needs_warp

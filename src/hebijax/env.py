@@ -418,6 +418,21 @@ def _physics_substep(creature, config: EnvConfig, model, carry, _):
     return (data, a_state, params), out.saturated.mean()
 
 
+# Under Warp the substep scan is unrolled. In a loop, each substep re-materialised the uniform
+# constant arrays that MJX's Warp call takes (XLA writes an all-zeros array as a broadcast of a
+# scalar, and a Warp call needs its operands in memory): ~36 one-kernel broadcasts per substep,
+# ~330 of a control step's ~450 XLA kernels (CPU HLO of Daisy4, 15 lanes). Unrolled, each is made
+# once per control step. The same operations; float-level differences only (fusion order).
+# False restores the loop (benchmarks/step_trace.py --substep-loop, for A/B).
+UNROLL_WARP_SUBSTEPS = True
+
+
+def _substep_unroll(model: mjx.Model, n_substeps: int) -> int:
+    """The substep scan's unroll: all of it under Warp (UNROLL_WARP_SUBSTEPS), else 1 (MJX's JAX
+    step is a large program; ten copies of it would multiply the compile time)."""
+    return n_substeps if model.impl == mjx.Impl.WARP and UNROLL_WARP_SUBSTEPS else 1
+
+
 def step(creature, config: EnvConfig, state: EnvState, action):
     """One 25 ms control step with action d [A] (rad, in [δmin, δmax] about α).
 
@@ -440,7 +455,11 @@ def _step(creature, config: EnvConfig, state: EnvState, action):
     model = _model(creature, state)
     body = functools.partial(_physics_substep, creature, config, model)
     (data, a_state, _), saturation = jax.lax.scan(
-        body, (state.data, a_state, params), None, length=config.n_substeps
+        body,
+        (state.data, a_state, params),
+        None,
+        length=config.n_substeps,
+        unroll=_substep_unroll(model, config.n_substeps),
     )
     a_state = act.thermal_slow_step(params, a_state, config.control_dt)
     data = _refresh(creature, model, data)
