@@ -160,8 +160,8 @@ def test_dof_ancestry_and_com_vel_by_hand():
         qpos=jnp.asarray(c.spec.init_qpos, jnp.float32),
         qvel=jnp.asarray(rng.normal(size=c.mj_model.nv), jnp.float32),
     )
-    data = mjx.com_pos(c.mjx_model, mjx.kinematics(c.mjx_model, data))
-    want = mjx.com_vel(c.mjx_model, data).cvel
+    data = jax.jit(lambda d: mjx.com_pos(c.mjx_model, mjx.kinematics(c.mjx_model, d)))(data)
+    want = jax.jit(lambda d: mjx.com_vel(c.mjx_model, d).cvel)(data)
     np.testing.assert_allclose(henv._com_vel(c.mj_model, data), want, atol=1e-5)
 
 

@@ -163,6 +163,7 @@ def test_warp_opt_parses_field_int_and_needs_warp():
 
 
 def test_refresh_forward_swaps_the_refresh_for_a_whole_forward_and_restores_it():
+    import jax
     import jax.numpy as jnp
 
     from hebijax import creatures
@@ -173,10 +174,11 @@ def test_refresh_forward_swaps_the_refresh_for_a_whole_forward_and_restores_it()
     data = c.make_data().replace(qpos=jnp.asarray(c.spec.init_qpos, jnp.float32))
     with st.forward_refresh():
         assert henv._refresh is not shipped
-        out = henv._refresh(c, c.mjx_model, data)
+        out = jax.jit(lambda d: henv._refresh(c, c.mjx_model, d))(data)
     assert henv._refresh is shipped
     # a whole forward: the constraint solve ran (contacts of the resting pose), as the
     # shipped refresh (kinematics and com frames only) does not
     assert float(jnp.abs(out.qfrc_constraint).max()) > 0
-    assert float(jnp.abs(shipped(c, c.mjx_model, data).qfrc_constraint).max()) == 0
+    light = jax.jit(lambda d: shipped(c, c.mjx_model, d))(data)
+    assert float(jnp.abs(light.qfrc_constraint).max()) == 0
     assert st.parse(["--refresh-forward"]).refresh_forward
