@@ -8,7 +8,7 @@
 # calls the rest needs. Fetch every call's files (the run tool copies them to files_at).
 # RUNS (default /tmp/runs), PACK (default /tmp/runout) and PART (default 15M) are settable for
 # tests.
-set -e
+set -eo pipefail
 NAME=$1 K=${2:-0} RUNS=${RUNS:-/tmp/runs} PACK=${PACK:-/tmp/runout}
 [ -d "$RUNS/$NAME" ] || { echo "gpu_run_out: no workdir $RUNS/$NAME" >&2; exit 1; }
 P=$PACK/$NAME
