@@ -196,10 +196,10 @@ def parse(argv=None):
         "mjx.forward (env.py before session 39), last",
     )
     p.add_argument(
-        "--substep-loop",
+        "--substep-unroll",
         action="store_true",
-        help="also trace the shipped model with the env's Warp substeps in a loop, not unrolled "
-        "(env.py before session 39), last",
+        help="also trace the shipped model with the env's Warp substeps unrolled "
+        "(env.UNROLL_WARP_SUBSTEPS, a variant under test), last",
     )
     p.add_argument("--base", type=float, default=None, help="kernels per step at 1 solver trip")
     p.add_argument("--per-trip", type=float, default=None, help="kernels each further trip adds")
@@ -259,12 +259,12 @@ def forward_refresh():
 
 
 @contextlib.contextmanager
-def substep_loop():
-    """env's Warp substeps as a loop (`env.UNROLL_WARP_SUBSTEPS` off), as before session 39."""
+def substep_unroll():
+    """env's Warp substeps unrolled (`env.UNROLL_WARP_SUBSTEPS` on), the variant under test."""
     from hebijax import env as henv
 
     shipped = henv.UNROLL_WARP_SUBSTEPS
-    henv.UNROLL_WARP_SUBSTEPS = False
+    henv.UNROLL_WARP_SUBSTEPS = True
     try:
         yield
     finally:
@@ -346,8 +346,8 @@ def main(argv=None) -> None:
     variants = [(o, "", "") for o in args.opt or [""]]
     variants += [("", w, "") for w in args.warp_opt or []]
     variants += [("", "", "refresh = mjx.forward")] if args.refresh_forward else []
-    variants += [("", "", "substeps in a loop")] if args.substep_loop else []
-    old_code = {"refresh = mjx.forward": forward_refresh, "substeps in a loop": substep_loop}
+    variants += [("", "", "substeps unrolled")] if args.substep_unroll else []
+    old_code = {"refresh = mjx.forward": forward_refresh, "substeps unrolled": substep_unroll}
     for i, (opt_text, warp_opt, old) in enumerate(variants):
         start = time.perf_counter()
         with old_code[old]() if old else contextlib.nullcontext():

@@ -211,12 +211,11 @@ def test_warp_rollout_is_bitwise_the_one_with_a_whole_forward_refresh(monkeypatc
         return jax.jit(rollout)
 
     shipped = make_rollout()
-    # reset: kinematics, com_pos; step: 10 unrolled substeps, kinematics, com_pos
-    assert shipped.lower().as_text().count("stablehlo.custom_call") == 14
+    assert shipped.lower().as_text().count("stablehlo.custom_call") == 5  # 2 reset, 3 step
     new = shipped()
     monkeypatch.setattr(henv, "_refresh", lambda creature, model, data: mjx.forward(model, data))
     old_fn = make_rollout()
-    assert old_fn.lower().as_text().count("stablehlo.custom_call") == 12  # a forward each
+    assert old_fn.lower().as_text().count("stablehlo.custom_call") == 3  # a forward each
     for a, b in zip(new, old_fn(), strict=True):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
 
@@ -236,9 +235,12 @@ def _broadcasts_per_control_step(hlo: str) -> int:
 
 @needs_warp
 def test_warp_substeps_unrolled_make_the_calls_constants_once_per_step(monkeypatch):
-    # In a loop, every substep re-made the uniform constant arrays MJX's Warp call takes (one
-    # broadcast kernel each); unrolled, once per control step. Same physics to float rounding.
+    # In a loop, every substep re-makes the uniform constant arrays MJX's Warp call takes (one
+    # broadcast kernel each); unrolled (the variant under test), once per control step. Same
+    # physics to float rounding.
     c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
+    assert henv._substep_unroll(c.mjx_model, 10) == 1  # off by default
+    monkeypatch.setattr(henv, "UNROLL_WARP_SUBSTEPS", True)
     assert henv._substep_unroll(c.mjx_model, 10) == 10
     assert henv._substep_unroll(creatures.load("daisy4").mjx_model, 10) == 1  # JAX: a loop
     cfg = henv.EnvConfig()

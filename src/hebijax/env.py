@@ -418,18 +418,20 @@ def _physics_substep(creature, config: EnvConfig, model, carry, _):
     return (data, a_state, params), out.saturated.mean()
 
 
-# Under Warp the substep scan is unrolled. In a loop, each substep re-materialised the uniform
-# constant arrays that MJX's Warp call takes (XLA writes an all-zeros array as a broadcast of a
-# scalar, and a Warp call needs its operands in memory): ~36 one-kernel broadcasts per substep,
-# ~330 of a control step's ~450 XLA kernels (CPU HLO of Daisy4, 15 lanes). Unrolled, each is made
-# once per control step. The same operations; float-level differences only (fusion order).
-# False restores the loop (benchmarks/step_trace.py --substep-loop, for A/B).
-UNROLL_WARP_SUBSTEPS = True
+# Whether the substep scan is unrolled under Warp (a variant under test, off by default). In the
+# loop, each substep re-materialises the uniform constant arrays that MJX's Warp call takes (XLA
+# writes an all-zeros array as a broadcast of a scalar, and a Warp call needs its operands in
+# memory): ~36 one-kernel broadcasts per substep, ~330 of a control step's ~450 XLA kernels (CPU
+# HLO of Daisy4, 15 lanes). Unrolled, each is made once per control step, but XLA's CPU layouts
+# then add ~200 transposing copies, and on Warp's CPU back end the env step is 1.06x and a tiny
+# training chunk 1.46x slower (benchmarks/NOTES.md, session 39): a GPU measurement decides
+# (benchmarks/gpu_unroll_check.sh). Same operations; float-level differences only.
+UNROLL_WARP_SUBSTEPS = False
 
 
 def _substep_unroll(model: mjx.Model, n_substeps: int) -> int:
-    """The substep scan's unroll: all of it under Warp (UNROLL_WARP_SUBSTEPS), else 1 (MJX's JAX
-    step is a large program; ten copies of it would multiply the compile time)."""
+    """The substep scan's unroll: all of it under Warp with UNROLL_WARP_SUBSTEPS, else 1 (MJX's
+    JAX step is a large program; ten copies of it would multiply the compile time)."""
     return n_substeps if model.impl == mjx.Impl.WARP and UNROLL_WARP_SUBSTEPS else 1
 
 
