@@ -39,6 +39,7 @@ import re
 import sys
 import tempfile
 import time
+from unittest import mock
 
 import common
 
@@ -242,33 +243,22 @@ def with_warp_opt(creature, text: str):
         raise SystemExit(f"--warp-opt {text!r}: {err}") from None
 
 
-@contextlib.contextmanager
 def forward_refresh():
-    """env's refresh after the substeps as a whole mjx.forward, as it was before session 39
-    (under Warp: collision and the constraint solve once more per control step), for A/B."""
+    """Context: env's refresh after the substeps as a whole mjx.forward, as it was before
+    session 39 (under Warp: collision and the constraint solve once more per control step)."""
     from mujoco import mjx
 
     from hebijax import env as henv
 
-    shipped = henv._refresh
-    henv._refresh = lambda creature, model, data: mjx.forward(model, data)
-    try:
-        yield
-    finally:
-        henv._refresh = shipped
+    old = lambda creature, model, data: mjx.forward(model, data)  # noqa: E731
+    return mock.patch.object(henv, "_refresh", old)
 
 
-@contextlib.contextmanager
 def substep_unroll():
-    """env's Warp substeps unrolled (`env.UNROLL_WARP_SUBSTEPS` on), the variant under test."""
+    """Context: env's Warp substeps unrolled (`env.UNROLL_WARP_SUBSTEPS` on), the variant."""
     from hebijax import env as henv
 
-    shipped = henv.UNROLL_WARP_SUBSTEPS
-    henv.UNROLL_WARP_SUBSTEPS = True
-    try:
-        yield
-    finally:
-        henv.UNROLL_WARP_SUBSTEPS = shipped
+    return mock.patch.object(henv, "UNROLL_WARP_SUBSTEPS", True)
 
 
 def trace_variant(
