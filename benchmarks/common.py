@@ -53,6 +53,8 @@ def device_header() -> str:
         f"{platform.python_version()}, jax {jax.__version__}, mujoco {mujoco.__version__}, "
         f"mujoco-mjx {mjx_version}{warp}\n"
         f"{auto}- XLA_FLAGS: `{os.environ.get('XLA_FLAGS', '') or '(none)'}`\n"
+        f"- HEBIJAX_WARP_FAST_KEY: `{os.environ.get('HEBIJAX_WARP_FAST_KEY', '') or '(unset)'}` "
+        "(hebijax.warp_ffi)\n"
         f"- command: `{cmd}`\n"
     )
 

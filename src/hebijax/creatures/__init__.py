@@ -233,6 +233,9 @@ def with_physics_impl(creature: Creature, impl: str, worlds: int = 1) -> Creatur
         return dataclasses.replace(creature, mjx_model=mjx.put_model(m), data_sizes=())
     if not warp_installed():
         raise RuntimeError(f"physics impl 'warp' needs NVIDIA Warp: {WARP_INSTALL_HINT}")
+    from hebijax import warp_ffi
+
+    warp_ffi.install_from_env()  # before MJX makes its Warp callables (at the first trace)
     jax_data = mjx.make_data(m)._impl  # [C] candidate contacts, [R, nv] constraint rows
     contacts = max(int(jax_data.contact.dist.shape[0]), 48)  # 48: MuJoCo Warp's default here
     rows = max(int(jax_data.efc_J.shape[0]), 64)

@@ -1,0 +1,160 @@
+"""A faster host entry for MuJoCo Warp's FFI calls on the GPU (warp-lang 1.18's `jax_callable`).
+
+Under `physics_impl="warp"` each `mjx.step` is one XLA FFI call into Warp, whose handler is
+Python. In Warp's default graph mode it replays a CUDA graph it captured earlier for the same
+buffers, keyed by the device address of every array argument: `hash((device, call_id, *inputs,
+*outputs))`. It reads those addresses one ctypes struct at a time; MJX's step passes ~561
+arrays, ~100 us of host Python per call on the CPU machine (`benchmarks/warp_ffi_key.py`), ten
+or more calls per control step, while the GPU's own work per call is a few hundred us at small
+batches: the GPU waits (the idle gap `step_trace.py` charges to the first kernel of each call).
+
+`install()` puts a fast path in front of Warp's handler: it reads all the addresses at once
+with numpy (XLA's call frame holds its buffer structs in one array), computes the same key,
+and where Warp holds a graph for it launches that graph exactly as Warp does. Anything else
+(the first call that captures, the CPU platform, another graph mode, a call frame whose
+structs are not one array, any error) goes to Warp's own handler unchanged, so the kernels,
+graphs and results are Warp's own (bitwise; `tests/test_warp_ffi.py` checks the key and the
+fallbacks on the CPU, the GPU A/B is in benchmarks/RESULTS.md).
+
+It patches a private class of warp-lang (checked against 1.18.0, `SUPPORTED_WARP`); other
+versions are left alone. Opt-in while unmeasured on a card: `HEBIJAX_WARP_FAST_KEY=1`
+(`install_from_env`, called where a Warp model is built).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+
+import numpy as np
+
+SUPPORTED_WARP = ("1.18.0",)
+ENV_VAR = "HEBIJAX_WARP_FAST_KEY"
+_STATE: dict = {}  # {"original": Warp's FfiCallable.ffi_callback} while installed
+
+
+def _buffer_layout() -> tuple[int, int]:
+    """(bytes per XLA_FFI_Buffer struct, byte offset of its `data` field), from Warp's ctypes."""
+    from warp._src.jax.xla_ffi import XLA_FFI_Buffer
+
+    return ctypes.sizeof(XLA_FFI_Buffer), XLA_FFI_Buffer.data.offset
+
+
+def buffer_addresses(pointer_array: int, n: int, size: int, offset: int) -> np.ndarray | None:
+    """The `data` fields (uint64 [n]) of the n structs that XLA's array of n struct pointers at
+    address `pointer_array` points to, read at once; None where the structs are not one array
+    of `size`-byte structs in order (the caller then reads them one by one)."""
+    if n == 0:
+        return np.zeros(0, np.uint64)
+    if size % 8 or offset % 8:
+        return None
+    pointers = np.frombuffer((ctypes.c_uint64 * n).from_address(pointer_array), np.uint64)
+    if n > 1 and not (np.diff(pointers) == size).all():
+        return None
+    words = size // 8
+    structs = (ctypes.c_uint64 * (n * words)).from_address(int(pointers[0]))
+    return np.frombuffer(structs, np.uint64).reshape(n, words)[:, offset // 8]
+
+
+def capture_key(device_ordinal: int, call_id: int, inputs, outputs) -> int:
+    """Warp's graph-cache key from the address arrays: NULL addresses are None, as ctypes'
+    c_void_p reads them in Warp's own key."""
+    values = [device_ordinal, call_id]
+    for addresses in (inputs, outputs):
+        listed = addresses.tolist()
+        if not addresses.all():
+            listed = [a or None for a in listed]
+        values.extend(listed)
+    return hash(tuple(values))
+
+
+def _fast_launch(self, call_frame, layout) -> bool:
+    """Launch Warp's cached graph for this call if it has one (True); False: not handled here."""
+    from warp._src.jax import ffi as wffi
+    from warp._src.jax import xla_ffi
+
+    import warp as wp
+
+    frame = call_frame.contents
+    if frame.extension_start or not self.captures:
+        return False
+    if frame.args.size != self.num_inputs or frame.rets.size != self.num_outputs:
+        return False
+    if not hasattr(self, "_hebijax_indices"):
+        self._hebijax_indices = (
+            np.asarray(self.array_input_indices, np.int64),
+            np.asarray(self.array_output_indices, np.int64),
+        )
+    in_index, out_index = self._hebijax_indices
+    size, offset = layout
+    ins = buffer_addresses(ctypes.cast(frame.args.args, ctypes.c_void_p).value or 0,
+                           frame.args.size, size, offset)  # fmt: skip
+    outs = buffer_addresses(ctypes.cast(frame.rets.rets, ctypes.c_void_p).value or 0,
+                            frame.rets.size, size, offset)  # fmt: skip
+    if ins is None or outs is None:
+        return False
+    attr = ctypes.cast(frame.attrs.attrs[0], ctypes.POINTER(xla_ffi.XLA_FFI_Scalar)).contents
+    call_id = ctypes.cast(attr.value, ctypes.POINTER(ctypes.c_int64)).contents.value
+    device_ordinal = xla_ffi.get_device_ordinal_from_callframe(frame)
+    with wffi._FFI_CALLBACK_LOCK:
+        key = capture_key(device_ordinal, call_id, ins[in_index], outs[out_index])
+        capture = self.captures.get(key)
+        if capture is None:
+            return False
+        stream = xla_ffi.get_stream_from_callframe(frame)
+        runtime = wp._src.context.runtime
+        if not runtime.core.wp_cuda_graph_launch(capture.graph.graph_exec, stream):
+            raise RuntimeError(f"Graph launch error: {runtime.get_error_string()}")
+        self.captures.move_to_end(key)
+    return True
+
+
+def install() -> bool:
+    """Put the fast path in front of Warp's FFI handler for callables made from now on (Warp binds
+    the handler when MJX first builds each callable). False, and nothing done, for a warp-lang
+    other than SUPPORTED_WARP; True if installed (now or before)."""
+    import warp as wp
+    from warp._src.jax import ffi as wffi
+
+    if wp.__version__ not in SUPPORTED_WARP:
+        return False
+    if _STATE:
+        return True
+    original = wffi.FfiCallable.ffi_callback
+    layout = _buffer_layout()
+    cuda = wffi._FFI_PLATFORM_CUDA
+    warp_mode = wffi.JaxCallableGraphMode.WARP
+
+    def ffi_callback(self, call_frame, platform):
+        if platform == cuda and self.graph_mode == warp_mode:
+            try:
+                if _fast_launch(self, call_frame, layout):
+                    return None
+            except Exception:  # noqa: BLE001 - Warp's own handler reports whatever is wrong
+                pass
+        return original(self, call_frame, platform)
+
+    wffi.FfiCallable.ffi_callback = ffi_callback
+    _STATE["original"] = original
+    return True
+
+
+def uninstall() -> None:
+    """Warp's own handler again, for callables made from now on."""
+    if _STATE:
+        from warp._src.jax import ffi as wffi
+
+        wffi.FfiCallable.ffi_callback = _STATE.pop("original")
+
+
+def installed() -> bool:
+    return bool(_STATE)
+
+
+def install_from_env() -> bool:
+    """install() if HEBIJAX_WARP_FAST_KEY is "1"; "0" or unset leaves Warp's handler. ValueError
+    names the variable and its allowed values otherwise."""
+    value = os.environ.get(ENV_VAR, "0")
+    if value not in ("0", "1"):
+        raise ValueError(f"{ENV_VAR}={value!r}: allowed '0' (Warp's own handler) or '1'")
+    return install() if value == "1" else False

@@ -1,0 +1,171 @@
+"""hebijax.warp_ffi: the fast entry's key equals Warp's own, its fallbacks reach Warp's handler.
+
+The GPU path itself (a launch of Warp's cached graph) runs only on a card; here the call frame,
+the runtime and the capture are ctypes and stand-ins, so the key, the lookup and the launch
+arguments are checked without CUDA."""
+
+import collections
+import ctypes
+import types
+from unittest import mock
+
+import numpy as np
+import pytest
+
+from hebijax import warp_ffi
+
+wffi = pytest.importorskip("warp._src.jax.ffi")
+xla_ffi = pytest.importorskip("warp._src.jax.xla_ffi")
+
+
+def _frame_buffers(addresses):
+    """XLA_FFI_Buffer structs in one array (as XLA lays them out) and the pointer array to them."""
+    n = len(addresses)
+    structs = (xla_ffi.XLA_FFI_Buffer * n)()
+    for i, a in enumerate(addresses):
+        structs[i].data = a
+    pointers = (ctypes.c_void_p * n)(*[ctypes.addressof(structs[i]) for i in range(n)])
+    return structs, pointers
+
+
+def _warp_key(device, call_id, pointers, in_idx, out_pointers, out_idx):
+    """Warp 1.18's own key: one ctypes read per buffer (ffi.py, graph mode WARP)."""
+    ins = ctypes.cast(pointers, ctypes.POINTER(ctypes.POINTER(xla_ffi.XLA_FFI_Buffer)))
+    outs = ctypes.cast(out_pointers, ctypes.POINTER(ctypes.POINTER(xla_ffi.XLA_FFI_Buffer)))
+    ip = [ins[i].contents.data for i in in_idx]
+    op = [outs[i].contents.data for i in out_idx]
+    return hash((device, call_id, *ip, *op))
+
+
+def test_buffer_addresses_reads_every_struct_at_once():
+    addresses = [0x7F00_0000_0000 + 4096 * i for i in range(7)]
+    structs, pointers = _frame_buffers(addresses)
+    size, offset = warp_ffi._buffer_layout()
+    got = warp_ffi.buffer_addresses(ctypes.addressof(pointers), 7, size, offset)
+    assert got.tolist() == addresses
+    assert warp_ffi.buffer_addresses(0, 0, size, offset).shape == (0,)
+
+
+def test_buffer_addresses_refuses_structs_out_of_order():
+    structs, _ = _frame_buffers([1, 2, 3])
+    shuffled = (ctypes.c_void_p * 3)(*[ctypes.addressof(structs[i]) for i in (0, 2, 1)])
+    size, offset = warp_ffi._buffer_layout()
+    assert warp_ffi.buffer_addresses(ctypes.addressof(shuffled), 3, size, offset) is None
+
+
+def test_capture_key_is_warps_key_with_null_buffers():
+    in_addr = [0x1000, 0, 0x3000, 0x4000]  # a zero-size array may have a NULL address
+    out_addr = [0x5000, 0x6000, 0]
+    in_structs, ins = _frame_buffers(in_addr)  # the structs must outlive the reads
+    out_structs, outs = _frame_buffers(out_addr)
+    in_idx, out_idx = [0, 1, 3], [1, 2]
+    expected = _warp_key(0, 5, ins, in_idx, outs, out_idx)
+    got = warp_ffi.capture_key(0, 5, np.array(in_addr, np.uint64)[in_idx],
+                               np.array(out_addr, np.uint64)[out_idx])  # fmt: skip
+    assert got == expected
+    assert got != warp_ffi.capture_key(0, 6, np.array(in_addr, np.uint64)[in_idx],
+                                       np.array(out_addr, np.uint64)[out_idx])  # fmt: skip
+
+
+def _call_frame(in_addr, out_addr, call_id):
+    """A real XLA_FFI_CallFrame with args, rets and the call_id attribute filled in."""
+    keep = []
+    ins_structs, ins = _frame_buffers(in_addr)
+    outs_structs, outs = _frame_buffers(out_addr)
+    frame = xla_ffi.XLA_FFI_CallFrame()
+    frame.args.size = len(in_addr)
+    frame.args.args = ctypes.cast(ins, ctypes.POINTER(ctypes.c_void_p))
+    frame.rets.size = len(out_addr)
+    frame.rets.rets = ctypes.cast(outs, ctypes.POINTER(ctypes.c_void_p))
+    value = ctypes.c_int64(call_id)
+    scalar = xla_ffi.XLA_FFI_Scalar()
+    scalar.value = ctypes.cast(ctypes.pointer(value), ctypes.c_void_p)
+    attrs = (ctypes.c_void_p * 1)(ctypes.cast(ctypes.pointer(scalar), ctypes.c_void_p))
+    frame.attrs.size = 1
+    frame.attrs.attrs = ctypes.cast(attrs, type(frame.attrs.attrs))
+    keep += [ins_structs, ins, outs_structs, outs, value, scalar, attrs]
+    return ctypes.pointer(frame), keep
+
+
+def _callable(in_idx, out_idx, n_in, n_out, captures):
+    return types.SimpleNamespace(array_input_indices=in_idx, array_output_indices=out_idx,
+                                 num_inputs=n_in, num_outputs=n_out, captures=captures)  # fmt: skip
+
+
+@pytest.fixture
+def fake_runtime():
+    launches = []
+    core = types.SimpleNamespace(wp_cuda_graph_launch=lambda g, s: launches.append((g, s)) or True)
+    runtime = types.SimpleNamespace(core=core, get_error_string=lambda: "")
+    with (
+        mock.patch.object(xla_ffi, "get_device_ordinal_from_callframe", lambda f: 0),
+        mock.patch.object(xla_ffi, "get_stream_from_callframe", lambda f: 77),
+        mock.patch("warp._src.context.runtime", runtime),
+    ):
+        yield launches
+
+
+def test_fast_launch_replays_the_graph_warp_cached_for_these_buffers(fake_runtime):
+    in_addr, out_addr = [0x1000, 0x2000, 0x3000], [0x4000, 0x5000]
+    frame, _keep = _call_frame(in_addr, out_addr, call_id=3)
+    in_structs, ins = _frame_buffers(in_addr)
+    out_structs, outs = _frame_buffers(out_addr)
+    key = _warp_key(0, 3, ins, [0, 2], outs, [1])
+    graph = types.SimpleNamespace(graph=types.SimpleNamespace(graph_exec="exec-A"))
+    other = types.SimpleNamespace(graph=types.SimpleNamespace(graph_exec="exec-B"))
+    captures = collections.OrderedDict([(key, graph), (key + 1, other)])
+    fn = _callable([0, 2], [1], 3, 2, captures)
+    layout = warp_ffi._buffer_layout()
+    assert warp_ffi._fast_launch(fn, frame, layout)
+    assert fake_runtime == [("exec-A", 77)]
+    assert list(captures) == [key + 1, key]  # the used graph is the most recent, as in Warp
+
+    moved, _keep2 = _call_frame([0x1000, 0x2000, 0x3008], out_addr, call_id=3)  # one buffer moved
+    assert not warp_ffi._fast_launch(fn, moved, layout)  # Warp's own handler captures anew
+    assert fake_runtime == [("exec-A", 77)]
+
+
+def test_fast_launch_leaves_mismatched_or_empty_calls_to_warp(fake_runtime):
+    frame, _keep = _call_frame([0x1000, 0x2000], [0x4000], call_id=1)
+    layout = warp_ffi._buffer_layout()
+    assert not warp_ffi._fast_launch(_callable([0, 1], [0], 2, 1, {}), frame, layout)
+    assert not warp_ffi._fast_launch(_callable([0, 1], [0], 3, 1, {1: None}), frame, layout)
+    assert fake_runtime == []
+
+
+def test_install_delegates_other_platforms_and_uninstalls():
+    calls = []
+
+    def original(self, call_frame, platform):
+        calls.append(platform)
+        return "warp's"
+
+    with mock.patch.object(wffi.FfiCallable, "ffi_callback", original):
+        assert warp_ffi.install()
+        try:
+            assert warp_ffi.installed() and warp_ffi.install()  # idempotent
+            patched = wffi.FfiCallable.ffi_callback
+            assert patched is not original
+            fn = types.SimpleNamespace(graph_mode=wffi.JaxCallableGraphMode.NONE)
+            assert patched(fn, None, "CUDA") == "warp's"  # another graph mode
+            fn.graph_mode = wffi.JaxCallableGraphMode.WARP
+            assert patched(fn, None, "cpu") == "warp's"  # the CPU platform
+            assert patched(fn, None, "CUDA") == "warp's"  # an error in the fast path
+            assert calls == ["CUDA", "cpu", "CUDA"]
+        finally:
+            warp_ffi.uninstall()
+        assert wffi.FfiCallable.ffi_callback is original and not warp_ffi.installed()
+
+
+def test_install_leaves_other_warp_versions_alone():
+    with mock.patch("warp.__version__", "9.9.9"):
+        assert not warp_ffi.install()
+    assert not warp_ffi.installed()
+
+
+def test_install_from_env_names_the_variable_and_values(monkeypatch):
+    monkeypatch.setenv(warp_ffi.ENV_VAR, "yes")
+    with pytest.raises(ValueError, match="HEBIJAX_WARP_FAST_KEY='yes': allowed '0'"):
+        warp_ffi.install_from_env()
+    monkeypatch.setenv(warp_ffi.ENV_VAR, "0")
+    assert not warp_ffi.install_from_env()
