@@ -70,10 +70,9 @@ def capture_key(device_ordinal: int, call_id: int, inputs, outputs) -> int:
 
 def _fast_launch(self, call_frame, layout) -> bool:
     """Launch Warp's cached graph for this call if it has one (True); False: not handled here."""
+    import warp as wp
     from warp._src.jax import ffi as wffi
     from warp._src.jax import xla_ffi
-
-    import warp as wp
 
     frame = call_frame.contents
     if frame.extension_start or not self.captures:
