@@ -4,8 +4,8 @@ Runs B lanes of a creature's env (Warp physics) for T control steps of fixed ran
 one jitted scan, and prints the median wall time per control step and a SHA-256 digest of every
 step's observations, qpos and qvel. `HEBIJAX_WARP_FAST_KEY` (0 or 1) picks Warp's own FFI handler
 or the fast entry for the whole process (Warp binds its handler when MJX first makes a callable),
-so an A/B is two processes: the digests must be equal (the same graphs launched), the times say
-what the host's key costs. On the CPU the fast entry never engages (Warp's CPU path captures no
+so an A/B is two processes; the times say what the host's key costs, and the fast entry's
+calls by path say whether it engaged. On the CPU it never does (Warp's CPU path captures no
 graphs): both runs are Warp's own handler there.
 
 Usage:
@@ -82,16 +82,24 @@ def main(argv=None) -> None:
         out = jax.block_until_ready(fn())
         times.append(time.perf_counter() - start)
     same = digest(out) == digest(first)
+    drift = max(
+        float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
+        for a, b in zip(out, first, strict=True)
+    )
     ms = 1e3 * float(np.median(times)) / args.steps
     entry = "fast entry (hebijax.warp_ffi)" if fast else "Warp's own handler"
+    paths = ", ".join(f"{k} {v}" for k, v in sorted(warp_ffi.STATS.items())) or "none counted"
     body = common.markdown_table(
-        ["creature", "B", "FFI entry", "ms / control step (median)", "digest", "repeatable"],
-        [[args.creature, args.batch, entry, ms, digest(out), same]],
-    )
+        ["creature", "B", "FFI entry", "ms / control step (median)", "digest", "repeatable",
+         "max abs diff to the untimed rollout", "calls by path (fast entry)"],
+        [[args.creature, args.batch, entry, ms, digest(out), same, drift, paths]],
+    )  # fmt: skip
     body += (
         f"\n\n{args.steps} control steps of fixed random set-points per rollout, {args.reps} "
-        "timed after one untimed; digest: SHA-256 of every step's obs, qpos and qvel (equal "
-        "digests across the two entries: the same physics to the bit). "
+        "timed after one untimed; digest: SHA-256 of every step's obs, qpos and qvel, compared "
+        "with the untimed rollout's (on the GPU Warp's rollouts are not bitwise repeatable in "
+        "one process, session 40, so equal digests across entries are not expected there; the "
+        "fast entry launches Warp's own graphs, `tests/test_warp_ffi.py`). "
         f"{warp_ffi.ENV_VAR}={os.environ.get(warp_ffi.ENV_VAR, '(unset)')}."
     )
     common.emit("Warp FFI entry A/B (warp_fast_key.py)", body, args.no_write)

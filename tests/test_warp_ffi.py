@@ -18,14 +18,24 @@ wffi = pytest.importorskip("warp._src.jax.ffi")
 xla_ffi = pytest.importorskip("warp._src.jax.xla_ffi")
 
 
+class _Record(ctypes.Structure):
+    """XLA's CallFrame::Buffer: a std::vector of dims (3 words), then the XLA_FFI_Buffer."""
+
+    _fields_ = (("dims", ctypes.c_uint64 * 3), ("buffer", xla_ffi.XLA_FFI_Buffer))
+
+
 def _frame_buffers(addresses):
-    """XLA_FFI_Buffer structs in one array (as XLA lays them out) and the pointer array to them."""
+    """Records in one array, as XLA lays them out, and the pointer array to their structs."""
     n = len(addresses)
-    structs = (xla_ffi.XLA_FFI_Buffer * n)()
+    records = (_Record * n)()
     for i, a in enumerate(addresses):
-        structs[i].data = a
-    pointers = (ctypes.c_void_p * n)(*[ctypes.addressof(structs[i]) for i in range(n)])
-    return structs, pointers
+        records[i].buffer.data = a
+        records[i].dims[:] = (7, 7, 7)
+    buffer_offset = _Record.buffer.offset
+    pointers = (ctypes.c_void_p * n)(
+        *[ctypes.addressof(records[i]) + buffer_offset for i in range(n)]
+    )
+    return records, pointers
 
 
 def _warp_key(device, call_id, pointers, in_idx, out_pointers, out_idx):
@@ -39,18 +49,22 @@ def _warp_key(device, call_id, pointers, in_idx, out_pointers, out_idx):
 
 def test_buffer_addresses_reads_every_struct_at_once():
     addresses = [0x7F00_0000_0000 + 4096 * i for i in range(7)]
-    structs, pointers = _frame_buffers(addresses)
-    size, offset = warp_ffi._buffer_layout()
-    got = warp_ffi.buffer_addresses(ctypes.addressof(pointers), 7, size, offset)
+    records, pointers = _frame_buffers(addresses)  # 72 bytes apart, as in jax 0.11's XLA
+    offset = warp_ffi._data_offset()
+    got = warp_ffi.buffer_addresses(ctypes.addressof(pointers), 7, offset)
     assert got.tolist() == addresses
-    assert warp_ffi.buffer_addresses(0, 0, size, offset).shape == (0,)
+    one = warp_ffi.buffer_addresses(ctypes.addressof(pointers), 1, offset)
+    assert one.tolist() == addresses[:1]
+    assert warp_ffi.buffer_addresses(0, 0, offset).shape == (0,)
 
 
 def test_buffer_addresses_refuses_structs_out_of_order():
-    structs, _ = _frame_buffers([1, 2, 3])
-    shuffled = (ctypes.c_void_p * 3)(*[ctypes.addressof(structs[i]) for i in (0, 2, 1)])
-    size, offset = warp_ffi._buffer_layout()
-    assert warp_ffi.buffer_addresses(ctypes.addressof(shuffled), 3, size, offset) is None
+    records, pointers = _frame_buffers([1, 2, 3])
+    shuffled = (ctypes.c_void_p * 3)(*[pointers[i] for i in (0, 2, 1)])
+    offset = warp_ffi._data_offset()
+    assert warp_ffi.buffer_addresses(ctypes.addressof(shuffled), 3, offset) is None
+    backwards = (ctypes.c_void_p * 2)(pointers[1], pointers[0])
+    assert warp_ffi.buffer_addresses(ctypes.addressof(backwards), 2, offset) is None
 
 
 def test_capture_key_is_warps_key_with_null_buffers():
@@ -115,21 +129,22 @@ def test_fast_launch_replays_the_graph_warp_cached_for_these_buffers(fake_runtim
     other = types.SimpleNamespace(graph=types.SimpleNamespace(graph_exec="exec-B"))
     captures = collections.OrderedDict([(key, graph), (key + 1, other)])
     fn = _callable([0, 2], [1], 3, 2, captures)
-    layout = warp_ffi._buffer_layout()
-    assert warp_ffi._fast_launch(fn, frame, layout)
-    assert fake_runtime == [("exec-A", 77)]
+    offset = warp_ffi._data_offset()
+    before = warp_ffi.STATS["fast"]
+    assert warp_ffi._fast_launch(fn, frame, offset)
+    assert fake_runtime == [("exec-A", 77)] and warp_ffi.STATS["fast"] == before + 1
     assert list(captures) == [key + 1, key]  # the used graph is the most recent, as in Warp
 
     moved, _keep2 = _call_frame([0x1000, 0x2000, 0x3008], out_addr, call_id=3)  # one buffer moved
-    assert not warp_ffi._fast_launch(fn, moved, layout)  # Warp's own handler captures anew
+    assert not warp_ffi._fast_launch(fn, moved, offset)  # Warp's own handler captures anew
     assert fake_runtime == [("exec-A", 77)]
 
 
 def test_fast_launch_leaves_mismatched_or_empty_calls_to_warp(fake_runtime):
     frame, _keep = _call_frame([0x1000, 0x2000], [0x4000], call_id=1)
-    layout = warp_ffi._buffer_layout()
-    assert not warp_ffi._fast_launch(_callable([0, 1], [0], 2, 1, {}), frame, layout)
-    assert not warp_ffi._fast_launch(_callable([0, 1], [0], 3, 1, {1: None}), frame, layout)
+    offset = warp_ffi._data_offset()
+    assert not warp_ffi._fast_launch(_callable([0, 1], [0], 2, 1, {}), frame, offset)
+    assert not warp_ffi._fast_launch(_callable([0, 1], [0], 3, 1, {1: None}), frame, offset)
     assert fake_runtime == []
 
 

@@ -9,7 +9,7 @@ or more calls per control step, while the GPU's own work per call is a few hundr
 batches: the GPU waits (the idle gap `step_trace.py` charges to the first kernel of each call).
 
 `install()` puts a fast path in front of Warp's handler: it reads all the addresses at once
-with numpy (XLA's call frame holds its buffer structs in one array), computes the same key,
+with numpy (XLA's call frame holds its buffer structs evenly spaced), computes the same key,
 and where Warp holds a graph for it launches that graph exactly as Warp does. Anything else
 (the first call that captures, the CPU platform, another graph mode, a call frame whose
 structs are not one array, any error) goes to Warp's own handler unchanged, so the kernels,
@@ -18,11 +18,14 @@ fallbacks on the CPU, the GPU A/B is in benchmarks/RESULTS.md).
 
 It patches a private class of warp-lang (checked against 1.18.0, `SUPPORTED_WARP`); other
 versions are left alone. Opt-in while unmeasured on a card: `HEBIJAX_WARP_FAST_KEY=1`
-(`install_from_env`, called where a Warp model is built).
+(`install_from_env`, called where a Warp model is built). Session 40's first A/B on an H200
+never took the fast path (it assumed the structs packed 48 bytes apart; XLA spaces them 72
+apart), so it measured nothing but Warp's handler twice; `STATS` now counts each call's path.
 """
 
 from __future__ import annotations
 
+import collections
 import ctypes
 import os
 
@@ -31,29 +34,39 @@ import numpy as np
 SUPPORTED_WARP = ("1.18.0",)
 ENV_VAR = "HEBIJAX_WARP_FAST_KEY"
 _STATE: dict = {}  # {"original": Warp's FfiCallable.ffi_callback} while installed
+# Calls of this process by how the fast path took them: "fast" (launched here), or handed to
+# Warp's handler: "first call" (no graph yet, or XLA's metadata query), "arity", "layout"
+# (structs not evenly spaced), "no graph" (new buffers: Warp captures), "error".
+STATS: collections.Counter = collections.Counter()
 
 
-def _buffer_layout() -> tuple[int, int]:
-    """(bytes per XLA_FFI_Buffer struct, byte offset of its `data` field), from Warp's ctypes."""
+def _data_offset() -> int:
+    """Byte offset of the `data` field in XLA_FFI_Buffer, from Warp's ctypes."""
     from warp._src.jax.xla_ffi import XLA_FFI_Buffer
 
-    return ctypes.sizeof(XLA_FFI_Buffer), XLA_FFI_Buffer.data.offset
+    return XLA_FFI_Buffer.data.offset
 
 
-def buffer_addresses(pointer_array: int, n: int, size: int, offset: int) -> np.ndarray | None:
-    """The `data` fields (uint64 [n]) of the n structs that XLA's array of n struct pointers at
-    address `pointer_array` points to, read at once; None where the structs are not one array
-    of `size`-byte structs in order (the caller then reads them one by one)."""
+def buffer_addresses(pointer_array: int, n: int, offset: int) -> np.ndarray | None:
+    """The `data` fields (uint64 [n]) of the n XLA_FFI_Buffer structs that XLA's array of n
+    struct pointers at address `pointer_array` points to, read at once; None where the structs
+    are not evenly spaced in order (the caller then reads them one by one).
+
+    XLA keeps each struct inside its own record (`CallFrame::Buffer`: the dims vector, then
+    the XLA_FFI_Buffer; 72 bytes apart in jax 0.11's jaxlib, xla/ffi/call_frame.cc), the
+    records in one std::vector: the pointers are a constant stride apart, whatever it is."""
     if n == 0:
         return np.zeros(0, np.uint64)
-    if size % 8 or offset % 8:
-        return None
     pointers = np.frombuffer((ctypes.c_uint64 * n).from_address(pointer_array), np.uint64)
-    if n > 1 and not (np.diff(pointers) == size).all():
+    stride = int(pointers[1]) - int(pointers[0]) if n > 1 else 8
+    if stride <= 0 or stride % 8 or offset % 8:
         return None
-    words = size // 8
-    structs = (ctypes.c_uint64 * (n * words)).from_address(int(pointers[0]))
-    return np.frombuffer(structs, np.uint64).reshape(n, words)[:, offset // 8]
+    if n > 2 and not (np.diff(pointers) == stride).all():
+        return None
+    words = stride // 8
+    span = (n - 1) * words + offset // 8 + 1  # uint64 words from the first struct to the last data
+    table = np.frombuffer((ctypes.c_uint64 * span).from_address(int(pointers[0])), np.uint64)
+    return table[offset // 8 :: words]
 
 
 def capture_key(device_ordinal: int, call_id: int, inputs, outputs) -> int:
@@ -68,16 +81,19 @@ def capture_key(device_ordinal: int, call_id: int, inputs, outputs) -> int:
     return hash(tuple(values))
 
 
-def _fast_launch(self, call_frame, layout) -> bool:
-    """Launch Warp's cached graph for this call if it has one (True); False: not handled here."""
+def _fast_launch(self, call_frame, offset) -> bool:
+    """Launch Warp's cached graph for this call if it has one (True); False: not handled here
+    (STATS counts why)."""
     import warp as wp
     from warp._src.jax import ffi as wffi
     from warp._src.jax import xla_ffi
 
     frame = call_frame.contents
     if frame.extension_start or not self.captures:
+        STATS["first call"] += 1
         return False
     if frame.args.size != self.num_inputs or frame.rets.size != self.num_outputs:
+        STATS["arity"] += 1
         return False
     if not hasattr(self, "_hebijax_indices"):
         self._hebijax_indices = (
@@ -85,12 +101,12 @@ def _fast_launch(self, call_frame, layout) -> bool:
             np.asarray(self.array_output_indices, np.int64),
         )
     in_index, out_index = self._hebijax_indices
-    size, offset = layout
     ins = buffer_addresses(ctypes.cast(frame.args.args, ctypes.c_void_p).value or 0,
-                           frame.args.size, size, offset)  # fmt: skip
+                           frame.args.size, offset)  # fmt: skip
     outs = buffer_addresses(ctypes.cast(frame.rets.rets, ctypes.c_void_p).value or 0,
-                            frame.rets.size, size, offset)  # fmt: skip
+                            frame.rets.size, offset)  # fmt: skip
     if ins is None or outs is None:
+        STATS["layout"] += 1
         return False
     attr = ctypes.cast(frame.attrs.attrs[0], ctypes.POINTER(xla_ffi.XLA_FFI_Scalar)).contents
     call_id = ctypes.cast(attr.value, ctypes.POINTER(ctypes.c_int64)).contents.value
@@ -99,12 +115,14 @@ def _fast_launch(self, call_frame, layout) -> bool:
         key = capture_key(device_ordinal, call_id, ins[in_index], outs[out_index])
         capture = self.captures.get(key)
         if capture is None:
+            STATS["no graph"] += 1
             return False
         stream = xla_ffi.get_stream_from_callframe(frame)
         runtime = wp._src.context.runtime
         if not runtime.core.wp_cuda_graph_launch(capture.graph.graph_exec, stream):
             raise RuntimeError(f"Graph launch error: {runtime.get_error_string()}")
         self.captures.move_to_end(key)
+    STATS["fast"] += 1
     return True
 
 
@@ -120,17 +138,17 @@ def install() -> bool:
     if _STATE:
         return True
     original = wffi.FfiCallable.ffi_callback
-    layout = _buffer_layout()
+    offset = _data_offset()
     cuda = wffi._FFI_PLATFORM_CUDA
     warp_mode = wffi.JaxCallableGraphMode.WARP
 
     def ffi_callback(self, call_frame, platform):
         if platform == cuda and self.graph_mode == warp_mode:
             try:
-                if _fast_launch(self, call_frame, layout):
+                if _fast_launch(self, call_frame, offset):
                     return None
             except Exception:  # noqa: BLE001 - Warp's own handler reports whatever is wrong
-                pass
+                STATS["error"] += 1
         return original(self, call_frame, platform)
 
     wffi.FfiCallable.ffi_callback = ffi_callback
