@@ -194,6 +194,7 @@ def test_tiny_run_writes_every_artifact(straight_run):
     results = json.loads((straight_run / "results.json").read_text())
     assert len(results["lanes"]) == 2 and results["aggregate"]["num_episodes"] == 4
     assert results["meta"]["physics_impl"] == "jax"  # the default "auto", resolved on a CPU
+    assert results["meta"]["warp_fast_key"] is False  # JAX physics here: Warp's handler untouched
     assert list(straight_run.glob("tb/events.out.tfevents.*"))
 
 

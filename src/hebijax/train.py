@@ -45,7 +45,7 @@ from collections.abc import Sequence
 import jax
 import numpy as np
 
-from hebijax import configs, creatures, evaluate, sharding
+from hebijax import configs, creatures, evaluate, sharding, warp_ffi
 from hebijax.checkpoint import Checkpointer, kept_steps
 from hebijax.config import (
     ConfigError,
@@ -280,6 +280,8 @@ def write_results(workdir: pathlib.Path, exp: Experiment, rows: list[dict], cfg,
         "device": str(jax.devices()[0]),
         "jax": jax.__version__,
         "physics_impl": exp.creature.physics_impl,  # the one the run was built on
+        # hebijax.warp_ffi's fast FFI entry (HEBIJAX_WARP_FAST_KEY): same physics, host speed only
+        "warp_fast_key": warp_ffi.installed(),
     }
     return evaluate.write_results(workdir / "results.json", lanes, meta)
 
