@@ -12,9 +12,9 @@ batches: the GPU waits (the idle gap `step_trace.py` charges to the first kernel
 with numpy (XLA's call frame holds its buffer structs evenly spaced), computes the same key,
 and where Warp holds a graph for it launches that graph exactly as Warp does. Anything else
 (the first call that captures, the CPU platform, another graph mode, a call frame whose
-structs are not one array, any error) goes to Warp's own handler unchanged, so the kernels,
-graphs and results are Warp's own (bitwise; `tests/test_warp_ffi.py` checks the key and the
-fallbacks on the CPU, the GPU A/B is in benchmarks/RESULTS.md).
+structs are not evenly spaced, any error) goes to Warp's own handler unchanged, so every graph
+launched is the one Warp's handler would launch (`tests/test_warp_ffi.py` checks the key, the
+lookup and the fallbacks on the CPU; the GPU A/B is `benchmarks/gpu_fast_key.sh`).
 
 It patches a private class of warp-lang (checked against 1.18.0, `SUPPORTED_WARP`); other
 versions are left alone. Opt-in while unmeasured on a card: `HEBIJAX_WARP_FAST_KEY=1`
