@@ -14,7 +14,7 @@ NAME=$1 K=${2:-0} RUNS=${RUNS:-/tmp/runs} PACK=${PACK:-/tmp/runout}
 P=$PACK/$NAME
 if [ "$K" = 0 ] || [ ! -f "$P/$NAME.sha256" ]; then
   rm -rf "$P" && mkdir -p "$P"
-  tar -cf - -C "$RUNS" "$NAME" | gzip -1 > "$P/$NAME.tar.gz"  # the checkpoints are compressed already
+  tar -cf - -C "$RUNS" "$NAME" | gzip -1 > "$P/$NAME.tar.gz"  # raw .npy replay rows: ~1.6x (session 40)
   (cd "$P" && sha256sum "$NAME.tar.gz" > "$NAME.tar.sha256" \
     && split -b "${PART:-15M}" -d -a 3 "$NAME.tar.gz" "$NAME.part_" && rm "$NAME.tar.gz" \
     && sha256sum "$NAME".part_* > "$NAME.sha256")
