@@ -184,3 +184,20 @@ def test_install_from_env_names_the_variable_and_values(monkeypatch):
         warp_ffi.install_from_env()
     monkeypatch.setenv(warp_ffi.ENV_VAR, "0")
     assert not warp_ffi.install_from_env()
+
+
+def test_warp_fast_key_benchmark_options_and_digest(capsys):
+    import pathlib
+    import sys
+
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
+    import warp_fast_key as wfk
+
+    args = wfk.parse([])
+    assert (args.creature, args.batch, args.steps, args.reps) == ("daisy4", 3, 200, 3)
+    with pytest.raises(SystemExit):
+        wfk.parse(["--batch", "0"])
+    assert "--batch=0: need >= 1" in capsys.readouterr().err
+    a, b = np.zeros((2, 3), np.float32), np.ones(4, np.float32)
+    assert wfk.digest([a, b]) == wfk.digest([a.copy(), b.copy()])
+    assert wfk.digest([a, b]) != wfk.digest([a, b + np.float32(1e-7)])  # one ulp-sized change
