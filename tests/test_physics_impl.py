@@ -6,7 +6,9 @@ elsewhere they are skipped with the reason.
 
 import ctypes
 import dataclasses
+import pathlib
 import re
+import sys
 
 import jax
 import jax.numpy as jnp
@@ -17,6 +19,9 @@ from mujoco import mjx
 from hebijax import configs, creatures, experiment
 from hebijax import env as henv
 from hebijax.config import ConfigError
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
+import warp_fast_key  # noqa: E402  (the benchmark's fixed-set-point rollout)
 
 needs_warp = pytest.mark.skipif(not creatures.warp_installed(), reason="warp-lang not installed")
 
@@ -193,22 +198,9 @@ def test_warp_rollout_is_bitwise_the_one_with_a_whole_forward_refresh(monkeypatc
     # are the same to the bit (Warp's CPU kernels): Warp runs before session 39 stand as they are.
     c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
     cfg = henv.EnvConfig()
-    keys = jax.random.split(jax.random.key(3), 2)
-    low, high = np.asarray(c.spec.action_low), np.asarray(c.spec.action_high)
-    u = np.asarray(jax.random.uniform(jax.random.key(4), (10, 2, c.spec.act_dim)))
-    actions = jnp.asarray(low + (high - low) * u)  # [T, B, A]
 
-    def make_rollout():  # a new function per trace: jit caches by function
-        def rollout():
-            s, _, _ = jax.vmap(lambda k: henv.reset(c, cfg, k))(keys)
-
-            def body(s, a):
-                s, obs, _, _ = jax.vmap(lambda s_, a_: henv.step(c, cfg, s_, a_))(s, a)
-                return s, (obs, s.data.qpos, s.data.qvel)
-
-            return jax.lax.scan(body, s, actions)[1]
-
-        return jax.jit(rollout)
+    def make_rollout():  # a new function per trace (jit caches by function): 10 fixed steps
+        return warp_fast_key.rollout_fn(c, cfg, batch=2, steps=10)
 
     shipped = make_rollout()
     assert shipped.lower().as_text().count("stablehlo.custom_call") == 5  # 2 reset, 3 step
