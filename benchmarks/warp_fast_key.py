@@ -89,6 +89,8 @@ def main(argv=None) -> None:
     ms = 1e3 * float(np.median(times)) / args.steps
     entry = "fast entry (hebijax.warp_ffi)" if fast else "Warp's own handler"
     paths = ", ".join(f"{k} {v}" for k, v in sorted(warp_ffi.STATS.items())) or "none counted"
+    if warp_ffi.LAYOUT_SEEN:
+        paths += f" (first uneven struct spacing, bytes: {warp_ffi.LAYOUT_SEEN})"
     body = common.markdown_table(
         ["creature", "B", "FFI entry", "ms / control step (median)", "digest", "repeatable",
          "max abs diff to the untimed rollout", "calls by path (fast entry)"],

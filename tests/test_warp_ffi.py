@@ -62,7 +62,9 @@ def test_buffer_addresses_refuses_structs_out_of_order():
     records, pointers = _frame_buffers([1, 2, 3])
     shuffled = (ctypes.c_void_p * 3)(*[pointers[i] for i in (0, 2, 1)])
     offset = warp_ffi._data_offset()
+    warp_ffi.LAYOUT_SEEN.clear()
     assert warp_ffi.buffer_addresses(ctypes.addressof(shuffled), 3, offset) is None
+    assert warp_ffi.LAYOUT_SEEN == [144, -72]  # what the report shows of an uneven layout
     backwards = (ctypes.c_void_p * 2)(pointers[1], pointers[0])
     assert warp_ffi.buffer_addresses(ctypes.addressof(backwards), 2, offset) is None
 

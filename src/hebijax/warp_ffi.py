@@ -38,6 +38,9 @@ _STATE: dict = {}  # {"original": Warp's FfiCallable.ffi_callback} while install
 # Warp's handler: "first call" (no graph yet, or XLA's metadata query), "arity", "layout"
 # (structs not evenly spaced), "no graph" (new buffers: Warp captures), "error".
 STATS: collections.Counter = collections.Counter()
+# The first uneven spacing seen (byte differences between the first struct pointers), for the
+# report when "layout" falls back: what XLA's call frame looks like on that machine.
+LAYOUT_SEEN: list[int] = []
 
 
 def _data_offset() -> int:
@@ -59,9 +62,11 @@ def buffer_addresses(pointer_array: int, n: int, offset: int) -> np.ndarray | No
         return np.zeros(0, np.uint64)
     pointers = np.frombuffer((ctypes.c_uint64 * n).from_address(pointer_array), np.uint64)
     stride = int(pointers[1]) - int(pointers[0]) if n > 1 else 8
-    if stride <= 0 or stride % 8 or offset % 8:
-        return None
-    if n > 2 and not (np.diff(pointers) == stride).all():
+    if stride <= 0 or stride % 8 or offset % 8 or (n > 2 and (np.diff(pointers) != stride).any()):
+        if not LAYOUT_SEEN:
+            LAYOUT_SEEN.extend(
+                int(b) - int(a) for a, b in zip(pointers[:8], pointers[1:9], strict=False)
+            )
         return None
     words = stride // 8
     span = (n - 1) * words + offset // 8 + 1  # uint64 words from the first struct to the last data
