@@ -202,6 +202,12 @@ def parse(argv=None):
         help="also trace the shipped model with the env's Warp substeps unrolled "
         "(env.UNROLL_WARP_SUBSTEPS, a variant under test), last",
     )
+    p.add_argument(
+        "--jax-refresh",
+        action="store_true",
+        help="also trace the shipped model with the refresh's kinematics by MJX's JAX "
+        "implementation under Warp (env.JAX_REFRESH_UNDER_WARP, a variant under test), last",
+    )
     p.add_argument("--base", type=float, default=None, help="kernels per step at 1 solver trip")
     p.add_argument("--per-trip", type=float, default=None, help="kernels each further trip adds")
     p.add_argument("--trace-dir", default=None, help="keep the traces here (default: a tmp dir)")
@@ -259,6 +265,13 @@ def substep_unroll():
     from hebijax import env as henv
 
     return mock.patch.object(henv, "UNROLL_WARP_SUBSTEPS", True)
+
+
+def jax_refresh():
+    """Context: env's refresh by MJX's JAX kinematics under Warp (`env.JAX_REFRESH_UNDER_WARP`)."""
+    from hebijax import env as henv
+
+    return mock.patch.object(henv, "JAX_REFRESH_UNDER_WARP", True)
 
 
 def trace_variant(
@@ -337,7 +350,12 @@ def main(argv=None) -> None:
     variants += [("", w, "") for w in args.warp_opt or []]
     variants += [("", "", "refresh = mjx.forward")] if args.refresh_forward else []
     variants += [("", "", "substeps unrolled")] if args.substep_unroll else []
-    old_code = {"refresh = mjx.forward": forward_refresh, "substeps unrolled": substep_unroll}
+    variants += [("", "", "refresh by JAX kinematics")] if args.jax_refresh else []
+    old_code = {
+        "refresh = mjx.forward": forward_refresh,
+        "substeps unrolled": substep_unroll,
+        "refresh by JAX kinematics": jax_refresh,
+    }
     for i, (opt_text, warp_opt, old) in enumerate(variants):
         start = time.perf_counter()
         with old_code[old]() if old else contextlib.nullcontext():

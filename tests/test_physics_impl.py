@@ -212,6 +212,31 @@ def test_warp_rollout_is_bitwise_the_one_with_a_whole_forward_refresh(monkeypatc
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
 
 
+@needs_warp
+def test_warp_refresh_by_jax_kinematics_keeps_the_physics_bitwise(monkeypatch):
+    # The variant (env.JAX_REFRESH_UNDER_WARP) computes the refresh's frames with MJX's JAX
+    # kinematics: no Warp call for them; the next mjx.step recomputes all it reads, so qpos and
+    # qvel stay the same to the bit, and the observations agree to float rounding.
+    c = creatures.with_physics_impl(creatures.load("daisy4"), "warp", worlds=2)
+    cfg = henv.EnvConfig()
+    shipped_fn = warp_fast_key.rollout_fn(c, cfg, batch=2, steps=10)
+    obs, qpos, qvel = shipped_fn()
+    monkeypatch.setattr(henv, "JAX_REFRESH_UNDER_WARP", True)
+    variant_fn = warp_fast_key.rollout_fn(c, cfg, batch=2, steps=10)
+    assert variant_fn.lower().as_text().count("stablehlo.custom_call") == 1  # the substeps' step
+    obs_v, qpos_v, qvel_v = variant_fn()
+    np.testing.assert_array_equal(np.asarray(qpos_v), np.asarray(qpos))
+    np.testing.assert_array_equal(np.asarray(qvel_v), np.asarray(qvel))
+    np.testing.assert_allclose(np.asarray(obs_v), np.asarray(obs), atol=2e-5, rtol=1e-5)
+    assert np.abs(np.diff(np.asarray(obs), axis=0)).max() > 0.01  # it moved: the check can see
+
+
+def test_randomised_model_fields_are_the_ones_randomisation_writes():
+    c = creatures.load("daisy4")
+    fields = henv._randomise_model(c, henv.EnvConfig(), jax.random.key(0))
+    assert tuple(fields) == henv.RANDOMISED_MODEL_FIELDS
+
+
 def _broadcasts_per_control_step(hlo: str) -> int:
     """Broadcast and iota fusions a compiled vmap(env.step) runs per call: those of the body of
     the 10-trip substep loop, if any, count ten times."""

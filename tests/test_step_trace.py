@@ -182,3 +182,13 @@ def test_refresh_forward_swaps_the_refresh_for_a_whole_forward_and_restores_it()
     light = jax.jit(lambda d: shipped(c, c.mjx_model, d))(data)
     assert float(jnp.abs(light.qfrc_constraint).max()) == 0
     assert st.parse(["--refresh-forward"]).refresh_forward
+
+
+def test_jax_refresh_context_turns_the_variant_on_for_its_block_only():
+    from hebijax import env as henv
+
+    assert not henv.JAX_REFRESH_UNDER_WARP  # off by default
+    with st.jax_refresh():
+        assert henv.JAX_REFRESH_UNDER_WARP
+    assert not henv.JAX_REFRESH_UNDER_WARP
+    assert st.parse(["--jax-refresh"]).jax_refresh

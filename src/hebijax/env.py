@@ -193,6 +193,9 @@ def _randomise_model(creature, config: EnvConfig, key) -> dict:
     }
 
 
+RANDOMISED_MODEL_FIELDS = ("geom_pos", "geom_friction", "body_mass", "body_inertia")
+
+
 def _actuator_params(creature, config: EnvConfig, key) -> act.ActuatorParams:
     spec, r = creature.spec, config.randomisation
     p = act.make_params(spec.hebi_models, spec.joint_range_low, spec.joint_range_high)
@@ -230,11 +233,36 @@ def _refresh(creature, model: mjx.Model, data: mjx.Data) -> mjx.Data:
     read here, and one more 552-array Warp call: 1.6 of 6.6 ms of a 15-lane env step on an H200,
     benchmarks/NOTES.md session 39). `cdof_dot` stays stale: nothing reads it and the next
     mjx.step recomputes it. The rollout is bitwise the old one (tests/test_physics_impl.py)."""
+    if model.impl == mjx.Impl.WARP and JAX_REFRESH_UNDER_WARP:
+        data = _jax_kinematics(creature, model, data)
+        return data.replace(cvel=_com_vel(creature.mj_model, data))
     data = mjx.kinematics(model, data)
     data = mjx.com_pos(model, data)
     if model.impl == mjx.Impl.WARP:
         return data.replace(cvel=_com_vel(creature.mj_model, data))
     return mjx.com_vel(model, data)
+
+
+# A speed variant under test (session 40), off: under Warp, the refresh's kinematics and com_pos
+# by MJX's JAX implementation (XLA kernels) instead of two more Warp calls per control step,
+# each with its host entry (benchmarks/NOTES.md, session 40). The physics is the same to the bit
+# (the next mjx.step recomputes all it reads); the observations differ at float level.
+JAX_REFRESH_UNDER_WARP = False
+# The frames the refresh's kinematics and com_pos write that the env reads or may read
+_KINEMATICS_FIELDS = ("xpos", "xquat", "xmat", "xipos", "ximat", "xanchor", "xaxis", "geom_xpos",
+                      "geom_xmat", "site_xpos", "site_xmat", "subtree_com", "cdof")  # fmt: skip
+
+
+def _jax_kinematics(creature, model: mjx.Model, data: mjx.Data) -> mjx.Data:
+    """`data` (any impl) with the frames of its qpos from MJX's JAX kinematics and com_pos, on
+    the JAX model of the creature with the episode's randomised fields of `model`."""
+    jax_model = mjx.put_model(creature.mj_model)  # at trace time: constants of the program
+    jax_model = jax_model.replace(**{k: getattr(model, k) for k in RANDOMISED_MODEL_FIELDS})
+    jax_data = mjx.make_data(jax_model).replace(
+        qpos=data.qpos, qvel=data.qvel, mocap_pos=data.mocap_pos, mocap_quat=data.mocap_quat
+    )
+    jax_data = mjx.com_pos(jax_model, mjx.kinematics(jax_model, jax_data))
+    return data.replace(**{f: getattr(jax_data, f) for f in _KINEMATICS_FIELDS})
 
 
 def _com_vel(mj_model, data: mjx.Data) -> jax.Array:
