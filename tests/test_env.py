@@ -85,12 +85,19 @@ def nan_mask(act_dim):
     return jnp.asarray(mask)
 
 
+# name -> env.TRACE_COUNT[name] before and after rollout(name) first ran (other test files may
+# have traced the same creature's step earlier in the process)
+ROLLOUT_TRACES: dict[str, tuple[int, int]] = {}
+
+
 @functools.cache
 def rollout(name):
+    before = env.TRACE_COUNT.get(name, 0)
     reset, chunk = programs(name)
     state, obs0, proprio0 = reset(jax.random.split(jax.random.key(0), B))
     mask = nan_mask(creature(name).spec.act_dim)
     state, (obs, proprio, info, extra) = chunk(state, jax.random.split(jax.random.key(1), B), mask)
+    ROLLOUT_TRACES[name] = (before, env.TRACE_COUNT[name])
     return state, obs0, obs, proprio, info, extra
 
 
@@ -131,12 +138,13 @@ def test_rollout_finite_traced_once_and_estimates_exact(name):
     assert np.all(np.isfinite(obs)) and np.all(np.isfinite(obs0))
     for leaf in jax.tree.leaves((proprio, info)):
         assert np.all(np.isfinite(leaf))
-    # `step` was traced once for this creature; a second chunk from the final state reuses the
+    # `step` was traced once for this rollout; a second chunk from the final state reuses the
     # compiled program (no retrace)
-    assert env.TRACE_COUNT[name] == 1
+    before, after = ROLLOUT_TRACES[name]
+    assert after == before + 1
     _, chunk = programs(name)
     chunk(state, jax.random.split(jax.random.key(2), B), nan_mask(cr.spec.act_dim))
-    assert env.TRACE_COUNT[name] == 1
+    assert env.TRACE_COUNT[name] == after
     priv = info["privileged"]
     ok = np.abs(np.asarray(priv["pitch"])) < 1.2  # [B, T]
     assert ok.mean() > 0.1
