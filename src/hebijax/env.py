@@ -452,8 +452,10 @@ def _physics_substep(creature, config: EnvConfig, model, carry, _):
 # memory): ~36 one-kernel broadcasts per substep, ~330 of a control step's ~450 XLA kernels (CPU
 # HLO of Daisy4, 15 lanes). Unrolled, each is made once per control step, but XLA's CPU layouts
 # then add ~200 transposing copies, and on Warp's CPU back end the env step is 1.06x and a tiny
-# training chunk 1.46x slower (benchmarks/NOTES.md, session 39): a GPU measurement decides
-# (benchmarks/gpu_unroll_check.sh). Same operations; float-level differences only.
+# training chunk 1.46x slower (benchmarks/NOTES.md, session 39). On an H200 (session 40,
+# benchmarks/gpu_unroll_check.sh) XLA's kernels fell 456 -> 105 per control step but the env
+# step was 1.58x slower and the walk's chunk unchanged: it stays off. Same operations;
+# float-level differences only.
 UNROLL_WARP_SUBSTEPS = False
 
 

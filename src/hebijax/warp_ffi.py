@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import collections
 import ctypes
+import functools
 import os
 
 import numpy as np
@@ -86,13 +87,20 @@ def capture_key(device_ordinal: int, call_id: int, inputs, outputs) -> int:
     return hash(tuple(values))
 
 
-def _fast_launch(self, call_frame, offset) -> bool:
-    """Launch Warp's cached graph for this call if it has one (True); False: not handled here
-    (STATS counts why)."""
+@functools.cache
+def _warp_modules():
+    """(warp, its jax ffi module, its xla_ffi module), imported once, not on every call."""
     import warp as wp
     from warp._src.jax import ffi as wffi
     from warp._src.jax import xla_ffi
 
+    return wp, wffi, xla_ffi
+
+
+def _fast_launch(self, call_frame, offset) -> bool:
+    """Launch Warp's cached graph for this call if it has one (True); False: not handled here
+    (STATS counts why)."""
+    wp, wffi, xla_ffi = _warp_modules()
     frame = call_frame.contents
     if frame.extension_start or not self.captures:
         STATS["first call"] += 1
