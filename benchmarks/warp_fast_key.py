@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import json
 import os
 import time
 
@@ -63,6 +64,7 @@ def parse(argv=None):
     p.add_argument("--steps", type=int, default=200, help="control steps T per timed rollout")
     p.add_argument("--reps", type=int, default=3, help="timed rollouts (after one untimed)")
     p.add_argument("--no-write", action="store_true", help="print only, do not touch RESULTS.md")
+    p.add_argument("--json", default="", help="also write ms, entry and paths to this JSON file")
     args = p.parse_args(argv)
     for field in ("batch", "steps", "reps"):
         if getattr(args, field) < 1:
@@ -105,6 +107,9 @@ def main(argv=None) -> None:
         f"{warp_ffi.ENV_VAR}={os.environ.get(warp_ffi.ENV_VAR, '(unset)')}."
     )
     common.emit("Warp FFI entry A/B (warp_fast_key.py)", body, args.no_write)
+    if args.json:  # for a shell script's decision (benchmarks/gpu_walk.sh)
+        with open(args.json, "w") as f:
+            json.dump({"ms": ms, "fast_entry": bool(fast), "paths": dict(warp_ffi.STATS)}, f)
 
 
 if __name__ == "__main__":
