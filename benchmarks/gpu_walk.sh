@@ -7,15 +7,18 @@
 # >= 99 % of the calls and its control step is below 0.97x Warp's own (it launches Warp's own graphs: no
 # numerical change). Then gpu_train.sh for SECONDS (less the A/B's time on the first call) in a
 # call of CALL_S (default 590) seconds in all.
+# WALK_FAST_KEY=0|1 skips the A/B with that choice (a later session's calls).
+# FK_STEPS (default 400) sets the A/B's control steps (a CPU smoke test).
 # Afterwards gpu_run_out.sh d4_walk K brings the workdir back in pieces.
 export GPU_TRAIN_INSTALLED=${GPU_TRAIN_INSTALLED:-}
 source benchmarks/gpu_setup.sh || exit 1
 export GPU_TRAIN_INSTALLED=1
 BUDGET=$1
+[ -z "$WALK_FAST_KEY" ] || echo "$WALK_FAST_KEY" > /tmp/walk_fast_key  # a choice made before: no A/B
 if [ ! -f /tmp/walk_fast_key ]; then
   for v in 0 1; do
     (cd benchmarks && HEBIJAX_WARP_FAST_KEY=$v timeout 150 python3 warp_fast_key.py --batch 3 \
-      --steps 400 --reps 3 --json /tmp/fk_$v.json) 2>&1 | tail -4 | tee -a $OUT/fast_key.log
+      --steps ${FK_STEPS:-400} --reps 3 --json /tmp/fk_$v.json) 2>&1 | grep -E "^\||Error" | tee -a $OUT/fast_key.log
   done
   python3 - > /tmp/walk_fast_key 2>>$OUT/fast_key.log <<'PY'
 import json
@@ -29,6 +32,7 @@ PY
   BUDGET=$(( BUDGET - SECONDS ))
   diff /tmp/RESULTS.before benchmarks/RESULTS.md | sed -n 's/^> //p' > $OUT/RESULTS_fast_key.md
 fi
+[ $BUDGET -ge 60 ] || { echo "gpu_walk: $BUDGET s left for training: none run" | tee -a $OUT/d4_walk.log; exit 0; }
 export HEBIJAX_WARP_FAST_KEY=$(cat /tmp/walk_fast_key)
 echo "gpu_walk: HEBIJAX_WARP_FAST_KEY=$HEBIJAX_WARP_FAST_KEY, training $BUDGET s" | tee -a $OUT/d4_walk.log
 CALL_S=$(( ${CALL_S:-590} - SECONDS )) bash benchmarks/gpu_train.sh single_task.py:daisy4,walk_forward d4_walk $BUDGET \
