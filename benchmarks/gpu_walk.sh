@@ -8,7 +8,8 @@
 # numerical change). Then gpu_train.sh for SECONDS (less the A/B's time on the first call) in a
 # call of CALL_S (default 590) seconds in all.
 # WALK_FAST_KEY=0|1 skips the A/B with that choice (a later session's calls).
-# FK_STEPS (default 400) sets the A/B's control steps (a CPU smoke test).
+# FK_STEPS (default 400) sets the A/B's control steps (a CPU smoke test; then nothing is
+# appended to RESULTS.md).
 # Afterwards gpu_run_out.sh d4_walk K brings the workdir back in pieces.
 export GPU_TRAIN_INSTALLED=${GPU_TRAIN_INSTALLED:-}
 source benchmarks/gpu_setup.sh || exit 1
@@ -18,7 +19,7 @@ BUDGET=$1
 if [ ! -f /tmp/walk_fast_key ]; then
   for v in 0 1; do
     (cd benchmarks && HEBIJAX_WARP_FAST_KEY=$v timeout 150 python3 warp_fast_key.py --batch 3 \
-      --steps ${FK_STEPS:-400} --reps 3 --json /tmp/fk_$v.json) 2>&1 | grep -E "^\||Error" | tee -a $OUT/fast_key.log
+      --steps ${FK_STEPS:-400} --reps 3 ${FK_STEPS:+--no-write} --json /tmp/fk_$v.json) 2>&1 | grep -E "^\||Error" | tee -a $OUT/fast_key.log
   done
   python3 - > /tmp/walk_fast_key 2>>$OUT/fast_key.log <<'PY'
 import json
