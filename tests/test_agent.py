@@ -11,6 +11,7 @@ import chex
 import jax
 import jax.numpy as jnp
 import numpy as np
+import optax
 import orbax.checkpoint as ocp
 import pytest
 
@@ -283,9 +284,14 @@ def test_with_lane_settings_replaces_settings_and_keeps_adapted_weights():
         kl_weight=jnp.asarray([[3.0, 7.0], [3.0, 7.0], [3.0, 7.0]]),  # as if adapted
         kl_epsilon=jnp.asarray([[1.0, 0.5], [1.0, 0.0], [0.0, 0.0]]),
     )
-    # columns: weight mean, std, epsilon mean, std, guard weight, limit, smooth weight, U
+    # columns: weight mean, std, epsilon mean, std, guard weight, limit, smooth weight,
+    # policy gradient clip, dual rate, U
     rows = np.asarray(
-        [[1, 1, 2.0, 0.5, 0, 3, 0.1, 4], [1, 1, 0, 0.5, 2, 5, 0, 1], [1, 1, 1, 0, 0, 3, 0, 0.25]],
+        [
+            [1, 1, 2.0, 0.5, 0, 3, 0.1, 0, 0.01, 4],
+            [1, 1, 0, 0.5, 2, 5, 0, 10, 0.001, 1],
+            [1, 1, 1, 0, 0, 3, 0, 0, 0.01, 0.25],
+        ],
         np.float32,
     )
     out = agent.with_lane_settings(state, rows)
@@ -295,9 +301,33 @@ def test_with_lane_settings_replaces_settings_and_keeps_adapted_weights():
     np.testing.assert_array_equal(out.preact_limit, [3, 5, 3])
     np.testing.assert_allclose(out.smooth_weight, [0.1, 0, 0])
     np.testing.assert_array_equal(out.updates_per_step, [4, 1, 0.25])
+    np.testing.assert_array_equal(out.policy_grad_clip, [0, 10, 0])
+    np.testing.assert_array_equal(out.kl_dual_rate, rows[:, 8])
     chex.assert_trees_all_equal(out.policy, state.policy)
     with pytest.raises(ValueError, match="learner_steps_per_env_step"):
-        agent.with_lane_settings(state, rows * np.asarray([1, 1, 1, 1, 1, 1, 1, 0], np.float32))
+        no_u = np.ones(agent.LANE_ROW, np.float32)
+        no_u[-1] = 0
+        agent.with_lane_settings(state, rows * no_u)
+
+
+def test_policy_grad_clip_bounds_adams_first_moment_and_reports_the_unclipped_norm():
+    """policy_grad_clip c: Adam's first moment after one update is (1 - b1) g min(1, c/|g|),
+    so its norm is 0.1 min(|g|, c); the logged policy_grad_norm is |g| before the clip; the
+    critic's Adam state does not change with c."""
+
+    def one_update(clip):
+        cfg = dataclasses.replace(CFG, scheduler="sac_u", policy_grad_clip=clip)
+        parts, state = _filled_lane(cfg, _synthetic_env())
+        return jax.jit(lambda s: agent.learner_update(parts, s))(state)
+
+    (free, m_free), (tight, m_tight) = one_update(0.0), one_update(1e-3)
+    first_moment = lambda s: optax.tree.norm(s.policy_opt[0].mu)
+    norm = float(m_free["policy_grad_norm"])
+    assert norm > 1e-2  # the clip below binds
+    np.testing.assert_allclose(float(m_tight["policy_grad_norm"]), norm, rtol=1e-6)
+    np.testing.assert_allclose(float(first_moment(free)), 0.1 * norm, rtol=1e-5)
+    np.testing.assert_allclose(float(first_moment(tight)), 0.1 * 1e-3, rtol=1e-5)
+    chex.assert_trees_all_equal(tight.critic_opt, free.critic_opt)
 
 
 def test_policy_delay_keeps_policy_and_adam_state_until_its_step():

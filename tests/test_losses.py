@@ -328,3 +328,24 @@ def test_smoothness_gradient_lowers_the_gain():
     expected = 0.2 * (2 * s * (1 - s**2) + 8 * s * (1 - s**2)) / 2 / K
     np.testing.assert_allclose(g(0.2) - g(0.0), expected, rtol=1e-4)
     assert np.all(g(0.2) - g(0.0) > 0)  # gradient descent lowers the gain
+
+
+def test_clip_global_norm_hand():
+    # norm of (3, 4) is 5: limit 2.5 halves it; a limit above the norm, or 0 (off), keeps it
+    grads = {"a": jnp.array([3.0, 4.0]), "b": {"c": jnp.array([0.0])}}
+    half = losses.clip_global_norm(grads, jnp.float32(5.0), 2.5)
+    np.testing.assert_allclose(half["a"], [1.5, 2.0], rtol=1e-6)
+    for limit in (10.0, 0.0, 5.0):
+        same = losses.clip_global_norm(grads, jnp.float32(5.0), limit)
+        np.testing.assert_array_equal(same["a"], grads["a"])
+    # per lane under vmap: lane 0 off, lane 1 clipped to 1 -> (0.6, 0.8)
+    lanes = {"a": jnp.array([[3.0, 4.0], [3.0, 4.0]])}
+    out = jax.vmap(losses.clip_global_norm)(lanes, jnp.array([5.0, 5.0]), jnp.array([0.0, 1.0]))
+    np.testing.assert_allclose(out["a"], [[3.0, 4.0], [0.6, 0.8]], rtol=1e-6)
+
+
+def test_adapt_kl_weight_per_lane_rate():
+    # KL 3x epsilon in both lanes: rates 0.01 and 0.001 -> e^0.01 and e^0.001
+    rate = jnp.array([0.01, 0.001])
+    out = losses.adapt_kl_weight(jnp.array([1.0, 1.0]), jnp.array([3.0, 3.0]), 1.0, rate)
+    np.testing.assert_allclose(out, np.exp([0.01, 0.001]), rtol=1e-6)

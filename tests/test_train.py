@@ -786,8 +786,9 @@ def test_shipped_learner_is_the_trust_region_at_u4_and_seed_learner_the_agent_de
     cfg.arms = f"shipped;seed:{configs.SEED_LEARNER_ARM}"
     rows = {name: kl_init_row(a).tolist() for name, a in configs.validate(cfg)["arms"]}
     # kl_init_row: mean, std weights; mean, std epsilons (None -> 0); guard weight, limit;
-    # smoothness weight; U
-    assert rows == {"shipped": [1, 1, 1, 0.5, 0, 3, 0, 4], "seed": [0, 0, 0, 0, 0, 3, 0, 1]}
+    # smoothness weight; policy gradient clip (0: off); dual rate; U
+    shipped, seed = [1, 1, 1, 0.5, 0, 3, 0, 0, 0.01, 4], [0, 0, 0, 0, 0, 3, 0, 0, 0.01, 1]
+    assert rows == pytest.approx({"shipped": shipped, "seed": seed})
     defaults = AgentConfig()
     assert configs.SEED_LEARNER == {k: getattr(defaults, k) for k in configs.SEED_LEARNER}
     assert set(configs.SHIPPED_LEARNER) == set(configs.SEED_LEARNER)
@@ -799,21 +800,26 @@ def test_arms_parse_to_per_lane_rows():
     cfg.arms = (
         f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
         "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5;"
-        "smooth:policy_smooth_weight=0.5;u4:learner_steps_per_env_step=4"
+        "smooth:policy_smooth_weight=0.5;u4:learner_steps_per_env_step=4;"
+        "clip:policy_grad_clip=10,policy_kl_dual_rate=0.001"
     )
     arms = configs.validate(cfg)["arms"]
     from hebijax.sacx.agent import kl_init_row
 
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
-    assert rows == {
-        "base": [0, 0, 0, 0, 0, 3, 0, 1],
-        "tr": [1, 1, 1, 0.5, 0, 3, 0, 1],
-        "half": [0.5, 0, 0, 0, 0, 3, 0, 1],
-        "guard": [0, 0, 0, 0, 2, 3, 0, 1],
-        "guard5": [0, 0, 0, 0, 1, 5, 0, 1],
-        "smooth": [0, 0, 0, 0, 0, 3, 0.5, 1],
-        "u4": [0, 0, 0, 0, 0, 3, 0, 4],
-    }
+    r = 0.01  # the dual rate (float32 in the rows)
+    assert rows == pytest.approx(
+        {
+            "base": [0, 0, 0, 0, 0, 3, 0, 0, r, 1],
+            "tr": [1, 1, 1, 0.5, 0, 3, 0, 0, r, 1],
+            "half": [0.5, 0, 0, 0, 0, 3, 0, 0, r, 1],
+            "guard": [0, 0, 0, 0, 2, 3, 0, 0, r, 1],
+            "guard5": [0, 0, 0, 0, 1, 5, 0, 0, r, 1],
+            "smooth": [0, 0, 0, 0, 0, 3, 0.5, 0, r, 1],
+            "u4": [0, 0, 0, 0, 0, 3, 0, 0, r, 4],
+            "clip": [0, 0, 0, 0, 0, 3, 0, 10, 0.001, 1],
+        }
+    )
 
 
 @pytest.mark.parametrize(

@@ -64,6 +64,8 @@ PER_LANE_FIELDS = (
     "policy_preact_weight",
     "policy_preact_limit",
     "policy_smooth_weight",
+    "policy_grad_clip",
+    "policy_kl_dual_rate",
     "learner_steps_per_env_step",
 )
 # Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
@@ -93,6 +95,11 @@ class AgentConfig:
     policy_kl_mean_epsilon: float | None = None
     policy_kl_std_epsilon: float | None = None
     policy_kl_dual_rate: float = 0.01
+    # Global-norm clip of the policy's gradient before Adam (0: off, the seed and the shipped
+    # learner). Finding 12: when the adapted KL weight overshoots (to ~1e3), the gradient's norm
+    # reaches ~1e5 and Adam's second moment then mutes the policy for ~4 episodes; a clip
+    # bounds that moment. Per lane; the critic is never clipped by it (grad_clip_norm clips both).
+    policy_grad_clip: float = 0.0
     # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - limit)^2)
     # over the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
     # The limit: 3 (tanh 0.995, tanh' 0.0099) by default; float32 tanh' is exactly 0 from ~8.
@@ -157,7 +164,7 @@ class AgentConfig:
             _require(self, name, getattr(self, name) > 0, "> 0")
         _require(self, "entropy_alpha", self.entropy_alpha >= 0, ">= 0")
         weights = ["policy_kl_mean_weight", "policy_kl_std_weight", "policy_preact_weight"]
-        for name in weights + ["policy_smooth_weight"]:
+        for name in weights + ["policy_smooth_weight", "policy_grad_clip"]:
             _require(self, name, getattr(self, name) >= 0, ">= 0")
         _require(self, "policy_preact_limit", self.policy_preact_limit > 0, "> 0")
         for part in ["mean", "std"]:
@@ -286,6 +293,8 @@ class TrainState:
     preact_limit: jax.Array  # [] float32, |z| past which the guard's penalty starts
     smooth_weight: jax.Array  # [] float32, weight of the temporal smoothness term (0: off)
     updates_per_step: jax.Array  # [] float32, this lane's U (learner_steps_per_env_step)
+    policy_grad_clip: jax.Array  # [] float32, global-norm clip of the policy gradient (0: off)
+    kl_dual_rate: jax.Array  # [] float32, the trust-region weights' dual step (adapt_kl_weight)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -356,12 +365,14 @@ def _key(data: jax.Array) -> jax.Array:
 def kl_init_row(config: AgentConfig) -> np.ndarray:
     """[LANE_ROW] float32 per-lane settings: the trust region's (mean, std) start weights, its
     (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight and
-    limit, then the smoothness weight, then U; the `kl_init` row of a lane that uses `config`
+    limit, then the smoothness weight, the policy's gradient clip (0: off), the trust region's
+    dual rate, then U; the `kl_init` row of a lane that uses `config`
     (PER_LANE_FIELDS order)."""
     c = config
     eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
     guard = [c.policy_preact_weight, c.policy_preact_limit]
     row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, *guard, c.policy_smooth_weight]
+    row += [c.policy_grad_clip, c.policy_kl_dual_rate]
     return np.asarray([*row, c.learner_steps_per_env_step], np.float32)
 
 
@@ -374,7 +385,9 @@ def _lane_settings(kl_init: jax.Array) -> dict[str, jax.Array]:
         "preact_weight": row[..., 4],
         "preact_limit": row[..., 5],
         "smooth_weight": row[..., 6],
-        "updates_per_step": row[..., 7],
+        "policy_grad_clip": row[..., 7],
+        "kl_dual_rate": row[..., 8],
+        "updates_per_step": row[..., 9],
     }
 
 
@@ -627,10 +640,12 @@ def _learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str,
     used_kl_weight = st.kl_weight
     kl_weight = jnp.stack(
         [
-            losses.adapt_kl_weight(w, aux_pi[f"kl_{p}_to_target"], eps, c.policy_kl_dual_rate)
+            losses.adapt_kl_weight(w, aux_pi[f"kl_{p}_to_target"], eps, st.kl_dual_rate)
             for w, p, eps in zip(st.kl_weight, ("mean", "std"), st.kl_epsilon, strict=True)
         ]
     )
+    policy_grad_norm = optax.tree.norm(grad_pi)  # before the clip: the diagnostic
+    grad_pi = losses.clip_global_norm(grad_pi, policy_grad_norm, st.policy_grad_clip)
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
     critic, policy = optax.apply_updates(st.critic, upd_q), optax.apply_updates(st.policy, upd_pi)
@@ -669,7 +684,7 @@ def _learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str,
         "mean_action_change": aux_pi["mean_action_change"],
         "kl_mean_weight": used_kl_weight[0],  # the weights this update's loss used
         "kl_std_weight": used_kl_weight[1],
-        "policy_grad_norm": optax.tree.norm(grad_pi),
+        "policy_grad_norm": policy_grad_norm,
         "critic_grad_norm": optax.tree.norm(grad_q),
     }
     return st, metrics

@@ -196,6 +196,15 @@ def adapt_kl_weight(
     return jnp.where(active, jnp.clip(weight * jnp.exp(step), *KL_WEIGHT_RANGE), weight)
 
 
+def clip_global_norm(grads: Params, norm: jax.Array, limit: jax.Array | float) -> Params:
+    """grads * min(1, limit / norm) (optax.clip_by_global_norm's rule with a traced, per-lane
+    limit; `norm` is the grads' global norm, computed once by the caller); limit 0: unchanged."""
+    scale = jnp.where(
+        (limit > 0) & (norm > limit), limit / jnp.maximum(norm, jnp.finfo(jnp.float32).tiny), 1.0
+    )
+    return jax.tree.map(lambda g: g * scale.astype(g.dtype), grads)
+
+
 def hard_target_update(online: Params, target: Params, step: jax.Array, period: int) -> Params:
     """theta' <- theta when step % period == 0 (step counts learner updates done, from 1)."""
     copy = jnp.equal(jnp.mod(step, period), 0)
