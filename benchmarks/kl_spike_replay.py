@@ -3,15 +3,16 @@ weight forced to an event's value, with and without the policy gradient clip.
 
 Restores one lane of a run (`hebijax.render.restore_run`: its TrainState with the replay, Adam
 state and target copies) and runs --updates learner updates on its replay alone (no new data)
-in a jitted scan, in variants: the weight as checkpointed (control), and the mean KL weight set
-to --weight (the ~1e3 an event reaches) with each --clips value (0: off). Every variant starts
-from the same state and keys. Prints, per variant, the KL to the target policy, the policy's
-gradient norm, the adapted weight and the norm of Adam's second moment of the policy every
---every updates, and how many updates the KL stays below --frozen-kl (0.1) after the start.
+in a jitted scan, in variants: the weight as checkpointed (control), and the mean KL weight
+set to each --weights value (an event reaches ~1e3) with each --clips value (0: off). Every
+variant starts from the same state and keys. Prints, per variant, the KL to the target
+policy, the policy's gradient norm, the adapted weight and the norm of Adam's second moment
+of the policy every --every updates, and how many updates the KL stays below --frozen-kl
+(0.1) once it falls below it.
 
 Usage:
     python benchmarks/kl_spike_replay.py --workdir /tmp/wk/d4_walk [--lane 0] [--updates 3000]
-        [--weight 1000] [--clips 0,10] [--every 250]
+        [--weights 1000] [--clips 0,10] [--every 250]
 """
 
 from __future__ import annotations
@@ -39,13 +40,14 @@ def run_updates(parts, lane_state, updates: int):
     return [np.asarray(x) for x in out]
 
 
-def frozen_updates(kl: np.ndarray, limit: float) -> int:
-    """Updates from the start until the KL is back at `limit` after first falling below it."""
+def frozen_updates(kl: np.ndarray, limit: float) -> tuple[int, int]:
+    """(first update with the KL below `limit`, 1-based, 0 if none; how many updates from there
+    until it is back at `limit`, to the end if never)."""
     below = np.flatnonzero(kl < limit)
     if not below.size:
-        return 0
+        return 0, 0
     back = np.flatnonzero((np.arange(kl.size) > below[0]) & (kl >= limit))
-    return int(back[0]) if back.size else kl.size
+    return int(below[0]) + 1, int((back[0] if back.size else kl.size) - below[0])
 
 
 def main(argv=None) -> None:
@@ -53,7 +55,7 @@ def main(argv=None) -> None:
     p.add_argument("--workdir", required=True, help="a run's workdir with a checkpoint")
     p.add_argument("--lane", type=int, default=0)
     p.add_argument("--updates", type=int, default=3000)
-    p.add_argument("--weight", type=float, default=1000.0, help="the forced mean KL weight")
+    p.add_argument("--weights", default="1000", help="forced mean KL weights, comma-separated")
     p.add_argument("--clips", default="0,10", help="policy_grad_clip values (0: off)")
     p.add_argument("--every", type=int, default=250)
     p.add_argument("--frozen-kl", type=float, default=0.1)
@@ -68,10 +70,12 @@ def main(argv=None) -> None:
           f"{int(lane.learner_step)}, mean KL weight {float(lane.kl_weight[0]):.3g}, "
           f"{jax.devices()[0].platform}")  # fmt: skip
     variants = [("as checkpointed, clip off", lane)]
-    for clip in (float(c) for c in args.clips.split(",")):
-        forced = lane.kl_weight.at[0].set(args.weight)
-        name = f"weight {args.weight:g}, clip {'off' if clip == 0 else f'{clip:g}'}"
-        variants.append((name, lane.replace(kl_weight=forced, policy_grad_clip=jnp.float32(clip))))
+    for weight in (float(w) for w in args.weights.split(",")):
+        for clip in (float(c) for c in args.clips.split(",")):
+            forced = lane.kl_weight.at[0].set(weight)
+            name = f"weight {weight:g}, clip {'off' if clip == 0 else f'{clip:g}'}"
+            clipped = lane.replace(kl_weight=forced, policy_grad_clip=jnp.float32(clip))
+            variants.append((name, clipped))
     marks = list(range(0, args.updates, args.every)) + [args.updates - 1]
     print("| variant | update | KL to target | policy grad norm | KL weight | Adam nu norm |")
     print("|---|---|---|---|---|---|")
@@ -80,9 +84,9 @@ def main(argv=None) -> None:
         for i in marks:
             print(f"| {name} | {i + 1} | {kl[i]:.3g} | {grad[i]:.3g} | {weight[i]:.3g} | "
                   f"{nu[i]:.3g} |")  # fmt: skip
-        held = frozen_updates(kl, args.frozen_kl)
-        print(f"| {name} | KL < {args.frozen_kl:g} until update | {held} | "
-              f"max grad {grad.max():.3g} | | |")  # fmt: skip
+        start, held = frozen_updates(kl, args.frozen_kl)
+        print(f"| {name} | KL < {args.frozen_kl:g} from update {start} for {held} | | "
+              f"max {grad.max():.3g} | | max {nu.max():.3g} |")  # fmt: skip
 
 
 if __name__ == "__main__":

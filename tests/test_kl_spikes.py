@@ -54,3 +54,14 @@ def test_freeze_counts_chunks_below_the_kl_until_it_is_back(tmp_path, capsys):
     assert "| lane0 | 5 | 5e+03 | 7 | 4 | 25.0 | 2.0 |" in out
     # from chunk 6 on: chunks 6-9 of 7 (6..12) below 0.1
     assert "4 of 7 (57.1%)" in out
+
+
+def test_frozen_updates_by_hand():
+    _path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "kl_spike_replay.py"
+    spec = importlib.util.spec_from_file_location("kl_spike_replay", _path)
+    replay = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(replay)
+    # below 0.1 at updates 3-5 (1-based), back at update 6
+    assert replay.frozen_updates(np.array([1, 0.5, 0.01, 1e-4, 0.09, 0.2, 1]), 0.1) == (3, 3)
+    assert replay.frozen_updates(np.array([1, 0.5]), 0.1) == (0, 0)
+    assert replay.frozen_updates(np.array([1, 0.05, 0.01]), 0.1) == (2, 2)  # to the end

@@ -788,7 +788,8 @@ def test_shipped_learner_is_the_trust_region_at_u4_and_seed_learner_the_agent_de
     # kl_init_row: mean, std weights; mean, std epsilons (None -> 0); guard weight, limit;
     # smoothness weight; policy gradient clip (0: off); dual rate; U
     shipped, seed = [1, 1, 1, 0.5, 0, 3, 0, 0, 0.01, 4], [0, 0, 0, 0, 0, 3, 0, 0, 0.01, 1]
-    assert rows == pytest.approx({"shipped": shipped, "seed": seed})
+    assert rows.keys() == {"shipped", "seed"}
+    assert rows["shipped"] == pytest.approx(shipped) and rows["seed"] == pytest.approx(seed)
     defaults = AgentConfig()
     assert configs.SEED_LEARNER == {k: getattr(defaults, k) for k in configs.SEED_LEARNER}
     assert set(configs.SHIPPED_LEARNER) == set(configs.SEED_LEARNER)
@@ -808,18 +809,19 @@ def test_arms_parse_to_per_lane_rows():
 
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
     r = 0.01  # the dual rate (float32 in the rows)
-    assert rows == pytest.approx(
-        {
-            "base": [0, 0, 0, 0, 0, 3, 0, 0, r, 1],
-            "tr": [1, 1, 1, 0.5, 0, 3, 0, 0, r, 1],
-            "half": [0.5, 0, 0, 0, 0, 3, 0, 0, r, 1],
-            "guard": [0, 0, 0, 0, 2, 3, 0, 0, r, 1],
-            "guard5": [0, 0, 0, 0, 1, 5, 0, 0, r, 1],
-            "smooth": [0, 0, 0, 0, 0, 3, 0.5, 0, r, 1],
-            "u4": [0, 0, 0, 0, 0, 3, 0, 0, r, 4],
-            "clip": [0, 0, 0, 0, 0, 3, 0, 10, 0.001, 1],
-        }
-    )
+    expected = {
+        "base": [0, 0, 0, 0, 0, 3, 0, 0, r, 1],
+        "tr": [1, 1, 1, 0.5, 0, 3, 0, 0, r, 1],
+        "half": [0.5, 0, 0, 0, 0, 3, 0, 0, r, 1],
+        "guard": [0, 0, 0, 0, 2, 3, 0, 0, r, 1],
+        "guard5": [0, 0, 0, 0, 1, 5, 0, 0, r, 1],
+        "smooth": [0, 0, 0, 0, 0, 3, 0.5, 0, r, 1],
+        "u4": [0, 0, 0, 0, 0, 3, 0, 0, r, 4],
+        "clip": [0, 0, 0, 0, 0, 3, 0, 10, 0.001, 1],
+    }
+    assert rows.keys() == expected.keys()
+    for name, row in expected.items():
+        assert rows[name] == pytest.approx(row), name
 
 
 @pytest.mark.parametrize(
