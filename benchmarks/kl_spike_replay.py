@@ -7,8 +7,8 @@ in a jitted scan, in variants: the weight as checkpointed (control), and the mea
 set to each --weights value (an event reaches ~1e3) with each --clips value (0: off). Every
 variant starts from the same state and keys. Prints, per variant, the KL to the target
 policy, the policy's gradient norm, the adapted weight and the norm of Adam's second moment
-of the policy every --every updates, and how many updates the KL stays below --frozen-kl
-(0.1) once it falls below it.
+of the policy every --every updates, and the longest run of updates with the KL below
+--frozen-kl (0.1): the policy held at its target copy.
 
 Usage:
     python benchmarks/kl_spike_replay.py --workdir /tmp/wk/d4_walk [--lane 0] [--updates 3000]
@@ -41,13 +41,15 @@ def run_updates(parts, lane_state, updates: int):
 
 
 def frozen_updates(kl: np.ndarray, limit: float) -> tuple[int, int]:
-    """(first update with the KL below `limit`, 1-based, 0 if none; how many updates from there
-    until it is back at `limit`, to the end if never)."""
-    below = np.flatnonzero(kl < limit)
-    if not below.size:
+    """(first update, 1-based, of the longest run of consecutive updates with the KL below
+    `limit`, that run's length); (0, 0) if the KL never falls below it."""
+    below = np.concatenate([[False], kl < limit, [False]])
+    edges = np.flatnonzero(np.diff(below.astype(np.int8)))  # starts, ends alternating
+    if not edges.size:
         return 0, 0
-    back = np.flatnonzero((np.arange(kl.size) > below[0]) & (kl >= limit))
-    return int(below[0]) + 1, int((back[0] if back.size else kl.size) - below[0])
+    starts, ends = edges[0::2], edges[1::2]
+    longest = int(np.argmax(ends - starts))
+    return int(starts[longest]) + 1, int(ends[longest] - starts[longest])
 
 
 def main(argv=None) -> None:
@@ -85,8 +87,8 @@ def main(argv=None) -> None:
             print(f"| {name} | {i + 1} | {kl[i]:.3g} | {grad[i]:.3g} | {weight[i]:.3g} | "
                   f"{nu[i]:.3g} |")  # fmt: skip
         start, held = frozen_updates(kl, args.frozen_kl)
-        print(f"| {name} | KL < {args.frozen_kl:g} from update {start} for {held} | | "
-              f"max {grad.max():.3g} | | max {nu.max():.3g} |")  # fmt: skip
+        run = f"longest run of KL < {args.frozen_kl:g}: from update {start}, {held} long"
+        print(f"| {name} | {run} | | max {grad.max():.3g} | | max {nu.max():.3g} |")
 
 
 if __name__ == "__main__":

@@ -61,7 +61,8 @@ def test_frozen_updates_by_hand():
     spec = importlib.util.spec_from_file_location("kl_spike_replay", _path)
     replay = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(replay)
-    # below 0.1 at updates 3-5 (1-based), back at update 6
-    assert replay.frozen_updates(np.array([1, 0.5, 0.01, 1e-4, 0.09, 0.2, 1]), 0.1) == (3, 3)
+    # below 0.1 at updates 3-5 (1-based) and 7-8: the longest run starts at 3, 3 long
+    kl = np.array([1, 0.5, 0.01, 1e-4, 0.09, 0.2, 0.01, 0.02, 1])
+    assert replay.frozen_updates(kl, 0.1) == (3, 3)
     assert replay.frozen_updates(np.array([1, 0.5]), 0.1) == (0, 0)
-    assert replay.frozen_updates(np.array([1, 0.05, 0.01]), 0.1) == (2, 2)  # to the end
+    assert replay.frozen_updates(np.array([1, 0.05, 0.2, 0.05, 0.01]), 0.1) == (4, 2)  # to the end
