@@ -91,7 +91,8 @@ class AgentConfig:
     policy_kl_std_weight: float = 0.0
     # With an epsilon, that part's weight is a per-lane multiplier that starts at the weight above
     # and adapts so the KL to the last target copy stays near epsilon (nats, summed over actions):
-    # w <- w * exp(rate * clip(KL / epsilon - 1, -1, 1)) every update (losses.adapt_kl_weight).
+    # w <- w * exp(rate * clip(KL / epsilon - 1, -1, 1)) every update (losses.adapt_kl_weight);
+    # the rate is per lane (an arm may set it; Finding 12: at 0.01 the weight can run away).
     policy_kl_mean_epsilon: float | None = None
     policy_kl_std_epsilon: float | None = None
     policy_kl_dual_rate: float = 0.01
@@ -484,7 +485,8 @@ def check_kl_init(kl_init, num_lanes: int) -> None:
 
 def with_lane_settings(state: TrainState, kl_init) -> TrainState:
     """`state` with the per-lane settings of kl_init [E, LANE_ROW] (a branch's config): the
-    epsilons, the guard, the smoothness weight and U are replaced; a trust-region weight is
+    epsilons, the guard, the smoothness weight, the policy gradient clip, the dual rate and U
+    are replaced; a trust-region weight is
     replaced where its new epsilon is 0 (a fixed weight, a setting) and kept where it adapts
     (it is learner state then) unless the old epsilon was 0. Host-side, one process."""
     check_kl_init(kl_init, state.env_steps.shape[0])
