@@ -4,9 +4,10 @@
 # The first call on a machine first A/Bs hebijax.warp_ffi's fast FFI entry against Warp's own
 # handler (warp_fast_key.py, B = 3, 400 control steps, each entry in its own process) and keeps
 # the choice in /tmp/walk_fast_key for the later calls: the fast entry only if it engaged on
-# >= 99 % of the calls and its control step is below 0.97x Warp's own (it launches Warp's own graphs: no
-# numerical change). Then gpu_train.sh for SECONDS (less the A/B's time on the first call) in a
-# call of CALL_S (default 590) seconds in all.
+# >= 99 % of the calls and its control step is below 0.97x Warp's own (it launches Warp's own
+# graphs: no numerical change). Session 41 measured 1.00x: Warp's own handler. Then
+# gpu_train.sh for SECONDS (less the A/B's time on the first call) in a call of CALL_S (default
+# 590) seconds in all.
 # WALK_FAST_KEY=0|1 skips the A/B with that choice (a later session's calls).
 # FK_STEPS (default 400) sets the A/B's control steps (a CPU smoke test; then nothing is
 # appended to RESULTS.md).
@@ -19,7 +20,8 @@ BUDGET=$1
 if [ ! -f /tmp/walk_fast_key ]; then
   for v in 0 1; do
     (cd benchmarks && HEBIJAX_WARP_FAST_KEY=$v timeout 150 python3 warp_fast_key.py --batch 3 \
-      --steps ${FK_STEPS:-400} --reps 3 ${FK_STEPS:+--no-write} --json /tmp/fk_$v.json) 2>&1 | grep -E "^\||Error" | tee -a $OUT/fast_key.log
+      --steps ${FK_STEPS:-400} --reps 3 ${FK_STEPS:+--no-write} --json /tmp/fk_$v.json) 2>&1 \
+      | grep -E "^\||Error" | tee -a $OUT/fast_key.log
   done
   python3 - > /tmp/walk_fast_key 2>>$OUT/fast_key.log <<'PY'
 import json
