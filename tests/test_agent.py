@@ -582,3 +582,21 @@ def test_fixed_update_count_only_for_one_integer_u():
         dataclasses.replace(CFG, update_loop="static").validate()
     with pytest.raises(ValueError, match="fixed_updates"):
         agent.make_train_chunk(CFG, _synthetic_env(), 10, "bad", True, 2)
+
+
+def test_policy_grad_clip_rows_need_the_clip_compiled_in():
+    """A lane row with policy_grad_clip > 0 under a config without it is refused (the clip is
+    compiled in only when the config's value is > 0), naming the field."""
+    env = _synthetic_env()
+    rows = np.stack(
+        [agent.kl_init_row(dataclasses.replace(CFG, policy_grad_clip=c)) for c in (0, 5)]
+    )
+    with pytest.raises(ValueError, match="config.policy_grad_clip is 0"):
+        agent.init(CFG, env, jax.random.split(jax.random.key(0), 2), kl_init=rows)
+    state = agent.init(
+        dataclasses.replace(CFG, policy_grad_clip=5.0),
+        env,
+        jax.random.split(jax.random.key(0), 2),
+        kl_init=rows,
+    )
+    np.testing.assert_array_equal(state.policy_grad_clip, [0, 5])

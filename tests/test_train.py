@@ -853,3 +853,19 @@ def test_experiment_picks_the_fixed_update_loop_only_for_one_integer_u(args, exp
     exp = build(cfg, built)
     assert exp.fixed_updates == expected
     assert exp.per_lane_updates == ("--config.arms" in " ".join(args))
+
+
+def test_an_arm_with_a_policy_grad_clip_compiles_the_clip_in(tmp_path):
+    """config.arms with policy_grad_clip in one arm: the program's agent config carries the
+    clip (compiled in), and each lane keeps its arm's value (0 for the base arm)."""
+    from hebijax.experiment import build
+    from hebijax.sacx.agent import PER_LANE_FIELDS
+
+    args = [TINY, "--config.arms=base;clip:policy_grad_clip=10", f"--workdir={tmp_path}"]
+    cfg, built, *_ = train.parse_and_validate(args)
+    exp = build(cfg, built)
+    assert exp.agent_config.policy_grad_clip == 10
+    column = exp.kl_init()[:, PER_LANE_FIELDS.index("policy_grad_clip")]
+    np.testing.assert_array_equal(column, [0] * exp.lanes_per_arm + [10] * exp.lanes_per_arm)
+    no_arms, built_plain, *_ = train.parse_and_validate([TINY, f"--workdir={tmp_path}/b"])
+    assert build(no_arms, built_plain).agent_config.policy_grad_clip == 0

@@ -100,6 +100,8 @@ class AgentConfig:
     # learner). Finding 12: when the adapted KL weight overshoots (to ~1e3), the gradient's norm
     # reaches ~1e5 and Adam's second moment then mutes the policy for ~4 episodes; a clip
     # bounds that moment. Per lane; the critic is never clipped by it (grad_clip_norm clips both).
+    # The clip is compiled in only where the program's config has it > 0 (experiment.build sets
+    # it from config.arms), so a program without it is bitwise the one before the field existed.
     policy_grad_clip: float = 0.0
     # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - limit)^2)
     # over the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
@@ -483,6 +485,19 @@ def check_kl_init(kl_init, num_lanes: int) -> None:
         )
 
 
+def check_clip_compiled(config: AgentConfig, kl_init) -> None:
+    """Host check: lanes of a concrete kl_init that set policy_grad_clip > 0 need the clip
+    compiled in, i.e. config.policy_grad_clip > 0 (experiment.build sets it from the arms)."""
+    if isinstance(kl_init, jax.core.Tracer) or config.policy_grad_clip > 0:
+        return
+    clips = np.asarray(kl_init)[:, PER_LANE_FIELDS.index("policy_grad_clip")]
+    if np.any(clips > 0):
+        raise ValueError(
+            f"kl_init sets policy_grad_clip {clips.tolist()} but config.policy_grad_clip is 0: "
+            "the clip is compiled in only when the config's policy_grad_clip is > 0"
+        )
+
+
 def with_lane_settings(state: TrainState, kl_init) -> TrainState:
     """`state` with the per-lane settings of kl_init [E, LANE_ROW] (a branch's config): the
     epsilons, the guard, the smoothness weight, the policy gradient clip, the dual rate and U
@@ -518,6 +533,7 @@ def init(
     if kl_init is None:
         kl_init = default_kl_init(config, num_lanes)
     check_kl_init(kl_init, num_lanes)
+    check_clip_compiled(config, kl_init)
     lane = lambda xs: _init_lane(parts, *xs)
     args = (keys, jnp.asarray(reward_index), jnp.asarray(kl_init, jnp.float32))
     return jax.jit(over_lanes(config, lane))(args)
@@ -647,7 +663,8 @@ def _learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str,
         ]
     )
     policy_grad_norm = optax.tree.norm(grad_pi)  # before the clip: the diagnostic
-    grad_pi = losses.clip_global_norm(grad_pi, policy_grad_norm, st.policy_grad_clip)
+    if c.policy_grad_clip > 0:  # static: each lane then clips at its own value (0: unchanged)
+        grad_pi = losses.clip_global_norm(grad_pi, policy_grad_norm, st.policy_grad_clip)
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
     critic, policy = optax.apply_updates(st.critic, upd_q), optax.apply_updates(st.policy, upd_pi)
