@@ -1,11 +1,11 @@
 """Finding 12's evidence: trust-region spikes and the policy freezes after them, per run.
 
-Reads a run's per-chunk learner diagnostics (metrics.jsonl or .jsonl.gz: chunk means over the
-chunk's updates) and lists every spike, a chunk whose mean policy gradient norm passes
---spike (default 1e3; normal chunks sit at 0.2-5) after one below it, with the adapted KL
-weight, the chunks until the mean KL to the target policy is back above --frozen-kl (default
-0.1; the shipped epsilon is 1 nat), and each lane's episode returns over the 5 chunks before and
-after. The summary gives the share of lane-chunks (from chunk 6 on) with the KL below
+Reads a run's per-chunk learner diagnostics (its workdir, or its metrics.jsonl or .jsonl.gz:
+chunk means over the chunk's updates) and lists every spike, a chunk whose mean policy gradient
+norm passes --spike (default 1e3; normal chunks sit at 0.2-5) after one below it, with the
+adapted KL weight, the chunks until the mean KL to the target policy is back above --frozen-kl
+(default 0.1; the shipped epsilon is 1 nat), and each lane's episode returns over the 5 chunks
+before and after. The summary gives the share of lane-chunks (from chunk 6 on) with the KL below
 --frozen-kl: chunks in which the policy barely moved from its last target copy.
 
 Usage:
@@ -15,16 +15,18 @@ Usage:
 from __future__ import annotations
 
 import argparse
-import gzip
-import json
+import pathlib
 
 import numpy as np
 
+from hebijax import report
+
 
 def read_rows(path: str) -> list[dict]:
-    opener = gzip.open if path.endswith(".gz") else open
-    with opener(path, "rt") as f:
-        return [json.loads(line) for line in f if line.strip()]
+    """A run's metrics rows (`hebijax.report.load_metrics`) from its workdir or from the path
+    of its metrics.jsonl(.gz)."""
+    p = pathlib.Path(path)
+    return report.load_metrics(p if p.is_dir() else p.parent)
 
 
 def lane_series(rows: list[dict], lane: str) -> dict[str, np.ndarray]:
