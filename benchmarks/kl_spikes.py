@@ -8,6 +8,12 @@ adapted KL weight, the chunks until the mean KL to the target policy is back abo
 before and after. The summary gives the share of lane-chunks (from chunk 6 on) with the KL below
 --frozen-kl: chunks in which the policy barely moved from its last target copy.
 
+With --by-arm (a program of config.arms arms, read from the run's config.json) it also scores
+each arm against the first one by Finding 12's rule (session 41): an arm passes if at least 2/3
+of its lanes have no spike after chunk 10, or its frozen share is below the first arm's, and its
+mean first-sequence return over episodes --window (default 61-100) is at least 0.9x the first
+arm's.
+
 Usage:
     python benchmarks/kl_spikes.py docs/results/d4_walk_480/metrics.jsonl.gz [more runs ...]
 """
@@ -15,6 +21,7 @@ Usage:
 from __future__ import annotations
 
 import argparse
+import json
 import pathlib
 
 import numpy as np
@@ -57,15 +64,97 @@ def spikes(s: dict[str, np.ndarray], spike: float, frozen_kl: float) -> list[dic
     return out
 
 
+def lane_names(rows: list[dict]) -> list[str]:
+    """The run's lanes, "lane0", "lane1", ... in lane order."""
+    return sorted(
+        {k.split("/")[0] for k in rows[0] if k.startswith("lane")}, key=lambda n: int(n[4:])
+    )
+
+
+def frozen_count(s: dict[str, np.ndarray], frozen_kl: float) -> tuple[int, int]:
+    """(chunks from chunk 6 on with the KL to target below frozen_kl, chunks from chunk 6 on)."""
+    return int(np.sum(s["kl"][5:] < frozen_kl)), max(0, len(s["kl"]) - 5)
+
+
+def first_sequence_mean(rows: list[dict], lane: str, window: tuple[int, int]) -> float:
+    """Mean first-sequence return (summed over tasks) of `lane` over the chunks whose
+    cumulative episode count lies in window (inclusive); a chunk is one episode per lane."""
+    lo, hi = window
+    vals = [
+        sum(v for k, v in r.items() if k.startswith(f"{lane}/return_seq0/"))
+        for i, r in enumerate(rows)
+        if lo <= r.get("episodes", i + 1) <= hi
+    ]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def arm_summary(
+    rows: list[dict], arms: list[str], spike: float, frozen_kl: float,
+    window: tuple[int, int] = (61, 100), after_chunk: int = 10,
+) -> list[dict]:  # fmt: skip
+    """Per arm (lanes laid out arm-major, as experiment.lane_layout does): lanes with no spike
+    after `after_chunk`, frozen lane-chunks, the window's mean first-sequence return, and
+    Finding 12's verdict against arms[0]."""
+    lanes = lane_names(rows)
+    if len(lanes) % len(arms):
+        raise ValueError(f"{len(lanes)} lanes do not split into the {len(arms)} arms {arms}")
+    per = len(lanes) // len(arms)
+    out = []
+    for a, name in enumerate(arms):
+        series = [lane_series(rows, lane) for lane in lanes[a * per : (a + 1) * per]]
+        counts = [frozen_count(s, frozen_kl) for s in series]
+        returns = [
+            first_sequence_mean(rows, lane, window) for lane in lanes[a * per : (a + 1) * per]
+        ]
+        out.append({
+            "arm": name,
+            "lanes": per,
+            "spike_free": sum(not np.any(s["grad"][after_chunk:] > spike) for s in series),
+            "frozen": sum(c for c, _ in counts),
+            "chunks": sum(t for _, t in counts),
+            "return": float(np.mean(returns)),
+        })  # fmt: skip
+    base = out[0]
+    for arm in out:
+        share = arm["frozen"] / max(arm["chunks"], 1)
+        fewer_spikes = 3 * arm["spike_free"] >= 2 * arm["lanes"]
+        fewer_frozen = share < base["frozen"] / max(base["chunks"], 1)
+        arm["passes"] = (
+            None
+            if arm is base
+            else bool((fewer_spikes or fewer_frozen) and arm["return"] >= 0.9 * base["return"])
+        )
+    return out
+
+
+def _print_arms(rows: list[dict], run_dir: pathlib.Path, args) -> None:
+    from hebijax.experiment import arm_names
+
+    arms = arm_names(json.loads((run_dir / "config.json").read_text()).get("arms", ""))
+    lo, hi = args.window
+    print(f"\nby arm (against {arms[0] or 'the only arm'!r}; returns over episodes {lo}-{hi}):")
+    print("| arm | lanes without a spike after chunk 10 | frozen lane-chunks | first-sequence "
+          "return | passes Finding 12's rule |")  # fmt: skip
+    print("|---|---|---|---|---|")
+    for a in arm_summary(rows, arms, args.spike, args.frozen_kl, (lo, hi)):
+        verdict = "(base)" if a["passes"] is None else ("yes" if a["passes"] else "no")
+        share = a["frozen"] / max(a["chunks"], 1)
+        print(f"| {a['arm']} | {a['spike_free']} of {a['lanes']} | {a['frozen']} of "
+              f"{a['chunks']} ({share:.1%}) | {a['return']:.1f} | {verdict} |")  # fmt: skip
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("metrics", nargs="+", help="metrics.jsonl(.gz) of runs")
     p.add_argument("--spike", type=float, default=1e3, help="chunk-mean policy grad norm")
     p.add_argument("--frozen-kl", type=float, default=0.1, help="chunk-mean KL to the target")
+    p.add_argument("--by-arm", action="store_true", help="score config.arms' arms (Finding 12)")
+    p.add_argument("--window", type=int, nargs=2, default=(61, 100), metavar=("LO", "HI"),
+                   help="episodes of the first-sequence return (inclusive)")  # fmt: skip
     args = p.parse_args(argv)
     for path in args.metrics:
         rows = read_rows(path)
-        lanes = sorted({k.split("/")[0] for k in rows[0] if k.startswith("lane")})
+        lanes = lane_names(rows)
         print(f"\n{path}: {len(lanes)} lanes, {len(rows)} chunks")
         head = ["lane", "chunk", "grad norm", "KL weight", "chunks frozen after"]
         print("| " + " | ".join(head + ["return 5 before", "5 after"]) + " |")
@@ -73,13 +162,16 @@ def main(argv=None) -> None:
         frozen = total = 0
         for lane in lanes:
             s = lane_series(rows, lane)
-            frozen += int(np.sum(s["kl"][5:] < args.frozen_kl))
-            total += max(0, len(rows) - 5)
+            f, t = frozen_count(s, args.frozen_kl)
+            frozen, total = frozen + f, total + t
             for e in spikes(s, args.spike, args.frozen_kl):
                 print(f"| {lane} | {e['chunk']} | {e['grad']:.3g} | {e['weight']:.3g} | "
                       f"{e['frozen_chunks']} | {e['before']:.1f} | {e['after']:.1f} |")  # fmt: skip
         print(f"lane-chunks with KL to target < {args.frozen_kl} (from chunk 6): {frozen} of "
               f"{total} ({frozen / max(total, 1):.1%})")  # fmt: skip
+        if args.by_arm:
+            p_ = pathlib.Path(path)
+            _print_arms(rows, p_ if p_.is_dir() else p_.parent, args)
 
 
 if __name__ == "__main__":

@@ -66,3 +66,49 @@ def test_frozen_updates_by_hand():
     assert replay.frozen_updates(kl, 0.1) == (3, 3)
     assert replay.frozen_updates(np.array([1, 0.5]), 0.1) == (0, 0)
     assert replay.frozen_updates(np.array([1, 0.05, 0.2, 0.05, 0.01]), 0.1) == (4, 2)  # to the end
+
+
+def _arm_rows(grads, kls, rets):
+    """Rows of len(grads) lanes x 12 chunks (episodes 1..12): lane i's grad norm, KL and
+    first-sequence return per chunk (the second sequence's return is 0)."""
+    rows = []
+    for c in range(12):
+        row = {"chunk": c + 1, "episodes": c + 1}
+        for i, (g, kl, r) in enumerate(zip(grads, kls, rets, strict=True)):
+            row |= {f"lane{i}/learner/policy_grad_norm": g[c],
+                    f"lane{i}/learner/kl_mean_to_target": kl[c],
+                    f"lane{i}/learner/kl_mean_weight": 1.0,
+                    f"lane{i}/return_seq0/walk": r[c],
+                    f"lane{i}/return_seq1/walk": 0.0}  # fmt: skip
+        rows.append(row)
+    return rows
+
+
+def test_arm_summary_scores_each_arm_against_the_first_by_hand():
+    quiet, spiky = [2.0] * 12, [2.0] * 10 + [5e3, 2.0]  # spiky: a spike in chunk 11
+    ok, frozen3 = [1.0] * 12, [1.0] * 6 + [0.01] * 3 + [1.0] * 3  # chunks 7-9 below 0.1
+    r10, r8 = [10.0] * 12, [8.0] * 12
+    # 3 arms x 2 lanes: base (both spiky, one frozen 3 chunks), a (one spiky, none frozen,
+    # returns 10 and 8: mean 9 = 0.9x base's 10), b (no spikes, returns 8: 0.8x)
+    grads = [spiky, spiky, quiet, spiky, quiet, quiet]
+    kls = [frozen3, ok, ok, ok, frozen3, frozen3]
+    rets = [r10, r10, r10, r8, r8, r8]
+    out = spikes.arm_summary(_arm_rows(grads, kls, rets), ["base", "a", "b"], 1e3, 0.1, (3, 12))
+    assert [a["spike_free"] for a in out] == [0, 1, 2]
+    # frozen lane-chunks from chunk 6 on: 7 chunks per lane, 14 per arm
+    assert [(a["frozen"], a["chunks"]) for a in out] == [(3, 14), (0, 14), (6, 14)]
+    np.testing.assert_allclose([a["return"] for a in out], [10.0, 9.0, 8.0])
+    # a: 1 of 2 spike-free is under 2/3, but fewer frozen (0 < 3/14), return 9 >= 0.9 * 10
+    # b: 2 of 2 spike-free, but its return 8 < 9
+    assert [a["passes"] for a in out] == [None, True, False]
+    # the window counts episodes (inclusive), not chunks' list positions
+    (base, *_) = spikes.arm_summary(_arm_rows(grads, kls, rets), ["base", "a", "b"], 1e3, 0.1)
+    assert np.isnan(base["return"])  # 12 episodes: none in the default window 61-100
+
+
+def test_arm_summary_refuses_lanes_that_do_not_split():
+    import pytest
+
+    rows = _arm_rows([[2.0] * 12] * 3, [[1.0] * 12] * 3, [[1.0] * 12] * 3)
+    with pytest.raises(ValueError, match="3 lanes do not split into the 2 arms"):
+        spikes.arm_summary(rows, ["base", "a"], 1e3, 0.1)
