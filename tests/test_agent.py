@@ -285,12 +285,12 @@ def test_with_lane_settings_replaces_settings_and_keeps_adapted_weights():
         kl_epsilon=jnp.asarray([[1.0, 0.5], [1.0, 0.0], [0.0, 0.0]]),
     )
     # columns: weight mean, std, epsilon mean, std, guard weight, limit, smooth weight,
-    # policy gradient clip, dual rate, U
+    # policy gradient clip, dual rate, normalisation, U
     rows = np.asarray(
         [
-            [1, 1, 2.0, 0.5, 0, 3, 0.1, 0, 0.01, 4],
-            [1, 1, 0, 0.5, 2, 5, 0, 10, 0.001, 1],
-            [1, 1, 1, 0, 0, 3, 0, 0, 0.01, 0.25],
+            [1, 1, 2.0, 0.5, 0, 3, 0.1, 0, 0.01, 0, 4],
+            [1, 1, 0, 0.5, 2, 5, 0, 10, 0.001, 1, 1],
+            [1, 1, 1, 0, 0, 3, 0, 0, 0.01, 0, 0.25],
         ],
         np.float32,
     )
@@ -303,6 +303,7 @@ def test_with_lane_settings_replaces_settings_and_keeps_adapted_weights():
     np.testing.assert_array_equal(out.updates_per_step, [4, 1, 0.25])
     np.testing.assert_array_equal(out.policy_grad_clip, [0, 10, 0])
     np.testing.assert_array_equal(out.kl_dual_rate, rows[:, 8])
+    np.testing.assert_array_equal(out.kl_normalize, [0, 1, 0])
     chex.assert_trees_all_equal(out.policy, state.policy)
     with pytest.raises(ValueError, match="learner_steps_per_env_step"):
         no_u = np.ones(agent.LANE_ROW, np.float32)
@@ -584,19 +585,51 @@ def test_fixed_update_count_only_for_one_integer_u():
         agent.make_train_chunk(CFG, _synthetic_env(), 10, "bad", True, 2)
 
 
-def test_policy_grad_clip_rows_need_the_clip_compiled_in():
-    """A lane row with policy_grad_clip > 0 under a config without it is refused (the clip is
-    compiled in only when the config's value is > 0), naming the field."""
+@pytest.mark.parametrize("field, value", [("policy_grad_clip", 5.0), ("policy_kl_normalize", 1.0)])
+def test_compiled_in_rows_need_their_code_compiled_in(field, value):
+    """A lane row with policy_grad_clip (or policy_kl_normalize) > 0 under a config without it
+    is refused (its code is compiled in only when the config's value is > 0), naming the field."""
     env = _synthetic_env()
     rows = np.stack(
-        [agent.kl_init_row(dataclasses.replace(CFG, policy_grad_clip=c)) for c in (0, 5)]
+        [agent.kl_init_row(dataclasses.replace(CFG, **{field: v})) for v in (0.0, value)]
     )
-    with pytest.raises(ValueError, match="config.policy_grad_clip is 0"):
+    with pytest.raises(ValueError, match=f"config.{field} is 0"):
         agent.init(CFG, env, jax.random.split(jax.random.key(0), 2), kl_init=rows)
     state = agent.init(
-        dataclasses.replace(CFG, policy_grad_clip=5.0),
+        dataclasses.replace(CFG, **{field: value}),
         env,
         jax.random.split(jax.random.key(0), 2),
         kl_init=rows,
     )
-    np.testing.assert_array_equal(state.policy_grad_clip, [0, 5])
+    lane_field = {"policy_grad_clip": "policy_grad_clip", "policy_kl_normalize": "kl_normalize"}
+    np.testing.assert_array_equal(getattr(state, lane_field[field]), [0, value])
+
+
+def test_policy_kl_normalize_divides_the_policy_gradient_by_one_plus_the_weights():
+    """policy_kl_normalize 1 with fixed trust-region weights (2, 3): Adam's first moment after
+    one update is (1 - b1) g / (1 + 2 + 3), the logged policy_grad_norm is |g| before the
+    division; a lane at 0 in a program that compiles it in is bitwise the program without it."""
+    weights = dict(policy_kl_mean_weight=2.0, policy_kl_std_weight=3.0)
+
+    def one_update(normalize, compiled):
+        cfg = dataclasses.replace(CFG, scheduler="sac_u", **weights)
+        cfg_built = dataclasses.replace(cfg, policy_kl_normalize=compiled)
+        parts, state = _filled_lane(cfg_built, _synthetic_env())
+        state = state.replace(kl_normalize=jnp.float32(normalize))
+        return jax.jit(lambda s: agent.learner_update(parts, s))(state)
+
+    (plain, m_plain), (norm, m_norm) = one_update(0.0, 0.0), one_update(1.0, 1.0)
+    first_moment = lambda s: optax.tree.norm(s.policy_opt[0].mu)
+    g = float(m_plain["policy_grad_norm"])
+    np.testing.assert_allclose(float(m_norm["policy_grad_norm"]), g, rtol=1e-6)
+    np.testing.assert_allclose(float(first_moment(plain)), 0.1 * g, rtol=1e-5)
+    np.testing.assert_allclose(float(first_moment(norm)), 0.1 * g / 6.0, rtol=1e-5)
+    chex.assert_trees_all_equal(norm.critic_opt, plain.critic_opt)
+    off, _ = one_update(0.0, 1.0)  # compiled in, this lane at 0: scale exactly 1
+    chex.assert_trees_all_equal(off.policy_opt, plain.policy_opt)
+    chex.assert_trees_all_equal(off.policy, plain.policy)
+
+
+def test_policy_kl_normalize_must_be_0_or_1():
+    with pytest.raises(ValueError, match="policy_kl_normalize=0.5.*0 or 1"):
+        dataclasses.replace(CFG, policy_kl_normalize=0.5).validate()

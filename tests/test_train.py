@@ -786,8 +786,8 @@ def test_shipped_learner_is_the_trust_region_at_u4_and_seed_learner_the_agent_de
     cfg.arms = f"shipped;seed:{configs.SEED_LEARNER_ARM}"
     rows = {name: kl_init_row(a).tolist() for name, a in configs.validate(cfg)["arms"]}
     # kl_init_row: mean, std weights; mean, std epsilons (None -> 0); guard weight, limit;
-    # smoothness weight; policy gradient clip (0: off); dual rate; U
-    shipped, seed = [1, 1, 1, 0.5, 0, 3, 0, 0, 0.01, 4], [0, 0, 0, 0, 0, 3, 0, 0, 0.01, 1]
+    # smoothness weight; policy gradient clip (0: off); dual rate; normalisation (0: off); U
+    shipped, seed = [1, 1, 1, 0.5, 0, 3, 0, 0, 0.01, 0, 4], [0, 0, 0, 0, 0, 3, 0, 0, 0.01, 0, 1]
     assert rows.keys() == {"shipped", "seed"}
     assert rows["shipped"] == pytest.approx(shipped) and rows["seed"] == pytest.approx(seed)
     defaults = AgentConfig()
@@ -802,7 +802,7 @@ def test_arms_parse_to_per_lane_rows():
         f"base; {TR_ARM};half:policy_kl_mean_weight=0.5,policy_kl_mean_epsilon=None;"
         "guard:policy_preact_weight=2;guard5:policy_preact_weight=1,policy_preact_limit=5;"
         "smooth:policy_smooth_weight=0.5;u4:learner_steps_per_env_step=4;"
-        "clip:policy_grad_clip=10,policy_kl_dual_rate=0.001"
+        "clip:policy_grad_clip=10,policy_kl_dual_rate=0.001;norm:policy_kl_normalize=1"
     )
     arms = configs.validate(cfg)["arms"]
     from hebijax.sacx.agent import kl_init_row
@@ -810,14 +810,15 @@ def test_arms_parse_to_per_lane_rows():
     rows = {name: kl_init_row(a).tolist() for name, a in arms}
     r = 0.01  # the dual rate (float32 in the rows)
     expected = {
-        "base": [0, 0, 0, 0, 0, 3, 0, 0, r, 1],
-        "tr": [1, 1, 1, 0.5, 0, 3, 0, 0, r, 1],
-        "half": [0.5, 0, 0, 0, 0, 3, 0, 0, r, 1],
-        "guard": [0, 0, 0, 0, 2, 3, 0, 0, r, 1],
-        "guard5": [0, 0, 0, 0, 1, 5, 0, 0, r, 1],
-        "smooth": [0, 0, 0, 0, 0, 3, 0.5, 0, r, 1],
-        "u4": [0, 0, 0, 0, 0, 3, 0, 0, r, 4],
-        "clip": [0, 0, 0, 0, 0, 3, 0, 10, 0.001, 1],
+        "base": [0, 0, 0, 0, 0, 3, 0, 0, r, 0, 1],
+        "tr": [1, 1, 1, 0.5, 0, 3, 0, 0, r, 0, 1],
+        "half": [0.5, 0, 0, 0, 0, 3, 0, 0, r, 0, 1],
+        "guard": [0, 0, 0, 0, 2, 3, 0, 0, r, 0, 1],
+        "guard5": [0, 0, 0, 0, 1, 5, 0, 0, r, 0, 1],
+        "smooth": [0, 0, 0, 0, 0, 3, 0.5, 0, r, 0, 1],
+        "u4": [0, 0, 0, 0, 0, 3, 0, 0, r, 0, 4],
+        "clip": [0, 0, 0, 0, 0, 3, 0, 10, 0.001, 0, 1],
+        "norm": [0, 0, 0, 0, 0, 3, 0, 0, r, 1, 1],
     }
     assert rows.keys() == expected.keys()
     for name, row in expected.items():
@@ -855,17 +856,19 @@ def test_experiment_picks_the_fixed_update_loop_only_for_one_integer_u(args, exp
     assert exp.per_lane_updates == ("--config.arms" in " ".join(args))
 
 
-def test_an_arm_with_a_policy_grad_clip_compiles_the_clip_in(tmp_path):
-    """config.arms with policy_grad_clip in one arm: the program's agent config carries the
-    clip (compiled in), and each lane keeps its arm's value (0 for the base arm)."""
+@pytest.mark.parametrize("field, value", [("policy_grad_clip", 10), ("policy_kl_normalize", 1)])
+def test_an_arm_with_a_compiled_in_field_compiles_it_in(field, value, tmp_path):
+    """config.arms with policy_grad_clip (or policy_kl_normalize) in one arm: the program's
+    agent config carries it (compiled in), and each lane keeps its arm's value (0 for the base
+    arm); without arms it stays 0."""
     from hebijax.experiment import build
     from hebijax.sacx.agent import PER_LANE_FIELDS
 
-    args = [TINY, "--config.arms=base;clip:policy_grad_clip=10", f"--workdir={tmp_path}"]
+    args = [TINY, f"--config.arms=base;on:{field}={value}", f"--workdir={tmp_path}"]
     cfg, built, *_ = train.parse_and_validate(args)
     exp = build(cfg, built)
-    assert exp.agent_config.policy_grad_clip == 10
-    column = exp.kl_init()[:, PER_LANE_FIELDS.index("policy_grad_clip")]
-    np.testing.assert_array_equal(column, [0] * exp.lanes_per_arm + [10] * exp.lanes_per_arm)
+    assert getattr(exp.agent_config, field) == value
+    column = exp.kl_init()[:, PER_LANE_FIELDS.index(field)]
+    np.testing.assert_array_equal(column, [0] * exp.lanes_per_arm + [value] * exp.lanes_per_arm)
     no_arms, built_plain, *_ = train.parse_and_validate([TINY, f"--workdir={tmp_path}/b"])
-    assert build(no_arms, built_plain).agent_config.policy_grad_clip == 0
+    assert getattr(build(no_arms, built_plain).agent_config, field) == 0

@@ -266,9 +266,10 @@ def build(cfg, built: dict) -> Experiment:
     env_fns = make_env_fns(creature, env_cfg, names, cfg.h_lift, 1 if per_lane else 0)
     offset, scale = observation_scaling(creature, env_cfg)
     agent_cfg = dataclasses.replace(built["agent"], obs_offset=offset, obs_scale=scale)
-    arm_clips = [a.policy_grad_clip for _, a in built.get("arms", ())]
-    if max(arm_clips, default=0.0) > agent_cfg.policy_grad_clip:  # compile the clip in for them
-        agent_cfg = dataclasses.replace(agent_cfg, policy_grad_clip=max(arm_clips))
+    for name in agent.COMPILED_IN_FIELDS:  # compile each in where an arm sets it
+        most = max((getattr(a, name) for _, a in built.get("arms", ())), default=0.0)
+        if most > getattr(agent_cfg, name):
+            agent_cfg = dataclasses.replace(agent_cfg, **{name: most})
     try:
         agent_cfg.validate_for_env(env_fns)
     except ValueError as err:

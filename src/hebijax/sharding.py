@@ -178,7 +178,7 @@ def init_sharded(
     if kl_init is None:
         kl_init = agent.default_kl_init(config, keys.shape[0])
     agent.check_kl_init(kl_init, keys.shape[0])
-    agent.check_clip_compiled(config, kl_init)
+    agent.check_compiled_in(config, kl_init)
     kl = jnp.asarray(kl_init, jnp.float32)  # [E, LANE_ROW]
     if jax.process_count() > 1 and not isinstance(data, jax.core.Tracer):
         sharding = lane_sharding(mesh)  # global arrays of all hosts

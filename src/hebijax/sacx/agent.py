@@ -66,8 +66,13 @@ PER_LANE_FIELDS = (
     "policy_smooth_weight",
     "policy_grad_clip",
     "policy_kl_dual_rate",
+    "policy_kl_normalize",
     "learner_steps_per_env_step",
 )
+# Per-lane fields whose code is compiled in only where the program's config sets them > 0
+# (experiment.build takes the largest over config.arms), so that a program without them is
+# bitwise the one before they existed; lanes at 0 in such a program are unchanged.
+COMPILED_IN_FIELDS = ("policy_grad_clip", "policy_kl_normalize")
 # Width of a lane's row of per-lane settings (`kl_init_row`): one entry per PER_LANE_FIELDS.
 LANE_ROW = len(PER_LANE_FIELDS)
 LANE_BATCHING = ("vmap", "map")
@@ -103,6 +108,13 @@ class AgentConfig:
     # The clip is compiled in only where the program's config has it > 0 (experiment.build sets
     # it from config.arms), so a program without it is bitwise the one before the field existed.
     policy_grad_clip: float = 0.0
+    # 1: divide the policy's gradient by (1 + the two trust-region weights), so the loss Adam
+    # sees is (L_pi + w_mean KL_mean + w_std KL_std) / (1 + w_mean + w_std): the same balance of
+    # its terms, but a scale that no longer grows with the adapted weights (Finding 12: Adam's
+    # second moment lags a weight that grows e^rate per update, its steps overshoot the KL's
+    # minimum, the KL stays above epsilon and the weight climbs on). 0: off, the shipped learner.
+    # Per lane; compiled in only where the program's config has it (COMPILED_IN_FIELDS).
+    policy_kl_normalize: float = 0.0
     # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - limit)^2)
     # over the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
     # The limit: 3 (tanh 0.995, tanh' 0.0099) by default; float32 tanh' is exactly 0 from ~8.
@@ -182,6 +194,7 @@ class AgentConfig:
                     f"> 0 (the initial multiplier) when policy_kl_{part}_epsilon is set",
                 )
         _require(self, "policy_kl_dual_rate", self.policy_kl_dual_rate > 0, "> 0")
+        _require(self, "policy_kl_normalize", self.policy_kl_normalize in (0, 1), "0 or 1")
         _require(
             self,
             "policy_delay_steps",
@@ -298,6 +311,7 @@ class TrainState:
     updates_per_step: jax.Array  # [] float32, this lane's U (learner_steps_per_env_step)
     policy_grad_clip: jax.Array  # [] float32, global-norm clip of the policy gradient (0: off)
     kl_dual_rate: jax.Array  # [] float32, the trust-region weights' dual step (adapt_kl_weight)
+    kl_normalize: jax.Array  # [] float32, 1: policy gradient / (1 + kl weights); 0: off
 
 
 @dataclasses.dataclass(frozen=True)
@@ -369,13 +383,13 @@ def kl_init_row(config: AgentConfig) -> np.ndarray:
     """[LANE_ROW] float32 per-lane settings: the trust region's (mean, std) start weights, its
     (mean, std) epsilons with 0 for None (weight fixed), then the saturation guard's weight and
     limit, then the smoothness weight, the policy's gradient clip (0: off), the trust region's
-    dual rate, then U; the `kl_init` row of a lane that uses `config`
+    dual rate and normalisation (0 or 1), then U; the `kl_init` row of a lane that uses `config`
     (PER_LANE_FIELDS order)."""
     c = config
     eps = [0.0 if e is None else e for e in (c.policy_kl_mean_epsilon, c.policy_kl_std_epsilon)]
     guard = [c.policy_preact_weight, c.policy_preact_limit]
     row = [c.policy_kl_mean_weight, c.policy_kl_std_weight, *eps, *guard, c.policy_smooth_weight]
-    row += [c.policy_grad_clip, c.policy_kl_dual_rate]
+    row += [c.policy_grad_clip, c.policy_kl_dual_rate, c.policy_kl_normalize]
     return np.asarray([*row, c.learner_steps_per_env_step], np.float32)
 
 
@@ -390,7 +404,8 @@ def _lane_settings(kl_init: jax.Array) -> dict[str, jax.Array]:
         "smooth_weight": row[..., 6],
         "policy_grad_clip": row[..., 7],
         "kl_dual_rate": row[..., 8],
-        "updates_per_step": row[..., 9],
+        "kl_normalize": row[..., 9],
+        "updates_per_step": row[..., 10],
     }
 
 
@@ -485,23 +500,24 @@ def check_kl_init(kl_init, num_lanes: int) -> None:
         )
 
 
-def check_clip_compiled(config: AgentConfig, kl_init) -> None:
-    """Host check: lanes of a concrete kl_init that set policy_grad_clip > 0 need the clip
-    compiled in, i.e. config.policy_grad_clip > 0 (experiment.build sets it from the arms)."""
-    if isinstance(kl_init, jax.core.Tracer) or config.policy_grad_clip > 0:
+def check_compiled_in(config: AgentConfig, kl_init) -> None:
+    """Host check: lanes of a concrete kl_init that set a COMPILED_IN_FIELDS field > 0 need its
+    code compiled in, i.e. that field > 0 in config (experiment.build sets it from the arms)."""
+    if isinstance(kl_init, jax.core.Tracer):
         return
-    clips = np.asarray(kl_init)[:, PER_LANE_FIELDS.index("policy_grad_clip")]
-    if np.any(clips > 0):
-        raise ValueError(
-            f"kl_init sets policy_grad_clip {clips.tolist()} but config.policy_grad_clip is 0: "
-            "the clip is compiled in only when the config's policy_grad_clip is > 0"
-        )
+    for name in COMPILED_IN_FIELDS:
+        values = np.asarray(kl_init)[:, PER_LANE_FIELDS.index(name)]
+        if getattr(config, name) <= 0 and np.any(values > 0):
+            raise ValueError(
+                f"kl_init sets {name} {values.tolist()} but config.{name} is 0: its code is "
+                f"compiled in only when the config's {name} is > 0"
+            )
 
 
 def with_lane_settings(state: TrainState, kl_init) -> TrainState:
     """`state` with the per-lane settings of kl_init [E, LANE_ROW] (a branch's config): the
-    epsilons, the guard, the smoothness weight, the policy gradient clip, the dual rate and U
-    are replaced; a trust-region weight is
+    epsilons, the guard, the smoothness weight, the policy gradient clip, the dual rate, the
+    normalisation and U are replaced; a trust-region weight is
     replaced where its new epsilon is 0 (a fixed weight, a setting) and kept where it adapts
     (it is learner state then) unless the old epsilon was 0. Host-side, one process."""
     check_kl_init(kl_init, state.env_steps.shape[0])
@@ -533,7 +549,7 @@ def init(
     if kl_init is None:
         kl_init = default_kl_init(config, num_lanes)
     check_kl_init(kl_init, num_lanes)
-    check_clip_compiled(config, kl_init)
+    check_compiled_in(config, kl_init)
     lane = lambda xs: _init_lane(parts, *xs)
     args = (keys, jnp.asarray(reward_index), jnp.asarray(kl_init, jnp.float32))
     return jax.jit(over_lanes(config, lane))(args)
@@ -662,9 +678,13 @@ def _learner_update(parts: Parts, st: TrainState) -> tuple[TrainState, dict[str,
             for w, p, eps in zip(st.kl_weight, ("mean", "std"), st.kl_epsilon, strict=True)
         ]
     )
-    policy_grad_norm = optax.tree.norm(grad_pi)  # before the clip: the diagnostic
+    policy_grad_norm = optax.tree.norm(grad_pi)  # before normalisation and clip: the diagnostic
+    norm = policy_grad_norm
+    if c.policy_kl_normalize > 0:  # static: each lane then at its own setting (0: unchanged)
+        scale = 1.0 / (1.0 + st.kl_normalize * jnp.sum(used_kl_weight))
+        grad_pi, norm = jax.tree.map(lambda g: g * scale, grad_pi), norm * scale
     if c.policy_grad_clip > 0:  # static: each lane then clips at its own value (0: unchanged)
-        grad_pi = losses.clip_global_norm(grad_pi, policy_grad_norm, st.policy_grad_clip)
+        grad_pi = losses.clip_global_norm(grad_pi, norm, st.policy_grad_clip)
     upd_q, critic_opt = opt.update(grad_q, st.critic_opt, st.critic)
     upd_pi, policy_opt = opt.update(grad_pi, st.policy_opt, st.policy)
     critic, policy = optax.apply_updates(st.critic, upd_q), optax.apply_updates(st.policy, upd_pi)
