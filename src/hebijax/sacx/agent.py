@@ -112,8 +112,10 @@ class AgentConfig:
     # sees is (L_pi + w_mean KL_mean + w_std KL_std) / (1 + w_mean + w_std): the same balance of
     # its terms, but a scale that no longer grows with the adapted weights (Finding 12: Adam's
     # second moment lags a weight that grows e^rate per update, its steps overshoot the KL's
-    # minimum, the KL stays above epsilon and the weight climbs on). 0: off, the shipped learner.
-    # Per lane; compiled in only where the program's config has it (COMPILED_IN_FIELDS).
+    # minimum, the KL stays above epsilon and the weight climbs on). Replayed (session 42) it
+    # bounds that moment but the weight still climbs and the policy still stalls; the clip does
+    # more. 0: off, the shipped learner. Per lane; compiled in only where the program's config
+    # has it (COMPILED_IN_FIELDS).
     policy_kl_normalize: float = 0.0
     # Saturation guard (Finding 9; losses.preact_penalty): weight of mean(relu(|z| - limit)^2)
     # over the policy heads' pre-tanh outputs z. 0 is the seed; > 0 keeps tanh's gradient alive.
