@@ -132,7 +132,11 @@ def _print_arms(rows: list[dict], run_dir: pathlib.Path, args) -> None:
 
     arms = arm_names(json.loads((run_dir / "config.json").read_text()).get("arms", ""))
     lo, hi = args.window
-    print(f"\nby arm (against {arms[0] or 'the only arm'!r}; returns over episodes {lo}-{hi}):")
+    ran = [r.get("episodes", i + 1) for i, r in enumerate(rows)]
+    have = [e for e in ran if lo <= e <= hi]
+    span = f"{have[0]}-{have[-1]}" if have else "none"
+    print(f"\nby arm (against {arms[0] or 'the only arm'!r}; returns over episodes {lo}-{hi}, "
+          f"of which the run has {span}):")  # fmt: skip
     print("| arm | lanes without a spike after chunk 10 | frozen lane-chunks | first-sequence "
           "return | passes Finding 12's rule |")  # fmt: skip
     print("|---|---|---|---|---|")

@@ -112,3 +112,16 @@ def test_arm_summary_refuses_lanes_that_do_not_split():
     rows = _arm_rows([[2.0] * 12] * 3, [[1.0] * 12] * 3, [[1.0] * 12] * 3)
     with pytest.raises(ValueError, match="3 lanes do not split into the 2 arms"):
         spikes.arm_summary(rows, ["base", "a"], 1e3, 0.1)
+
+
+def test_by_arm_prints_the_episodes_a_short_run_has(tmp_path, capsys):
+    """--by-arm on a 12-episode run of 2 arms asked for episodes 10-20: the header says the run
+    has 10-12 of them, and the table has one row per arm."""
+    rows = _arm_rows([[2.0] * 12] * 2, [[1.0] * 12] * 2, [[1.0] * 12] * 2)
+    with gzip.open(tmp_path / "metrics.jsonl.gz", "wt") as f:
+        f.writelines(json.dumps(r) + "\n" for r in rows)
+    (tmp_path / "config.json").write_text(json.dumps({"arms": "base;clip:policy_grad_clip=10"}))
+    spikes.main([str(tmp_path), "--by-arm", "--window", "10", "20"])
+    out = capsys.readouterr().out
+    assert "returns over episodes 10-20, of which the run has 10-12" in out
+    assert "| base | 1 of 1 |" in out and "| clip | 1 of 1 |" in out
