@@ -15,6 +15,13 @@
 source benchmarks/gpu_setup.sh || exit 1
 cd benchmarks
 LOG=$OUT/fast_key_$1.log
+e2e_jax_refresh() {  # the walk's E = 3 chunk with the JAX refresh (a variant: --no-write); $1: fast entry
+  HEBIJAX_WARP_FAST_KEY=$1 timeout 150 python3 -c "
+import sys; sys.path.insert(0, '.')
+import step_trace, end_to_end
+with step_trace.jax_refresh():
+    end_to_end.main(sys.argv[1:])" --creatures daisy4 --lanes 3 --chunks 2 --no-write 2>&1 | grep -v "^\s*$" | tail -12 | tee -a $LOG
+}
 case "$1" in
   A)
     for v in 0 1; do
@@ -25,18 +32,10 @@ case "$1" in
     for v in 1 0; do
       HEBIJAX_WARP_FAST_KEY=$v timeout 150 python3 end_to_end.py --creatures daisy4 --lanes 3 --chunks 2 2>&1 | grep -v "^\s*$" | tail -20 | tee -a $LOG
     done
-    HEBIJAX_WARP_FAST_KEY=1 timeout 150 python3 -c "
-import sys; sys.path.insert(0, '.')
-import step_trace, end_to_end
-with step_trace.jax_refresh():
-    end_to_end.main(sys.argv[1:])" --creatures daisy4 --lanes 3 --chunks 2 --no-write 2>&1 | grep -v "^\s*$" | tail -12 | tee -a $LOG ;;
+    e2e_jax_refresh 1 ;;
   C)
     HEBIJAX_WARP_FAST_KEY=0 timeout 150 python3 end_to_end.py --creatures daisy4 --lanes 3 --chunks 2 2>&1 | grep -v "^\s*$" | tail -20 | tee -a $LOG
-    HEBIJAX_WARP_FAST_KEY=0 timeout 150 python3 -c "
-import sys; sys.path.insert(0, '.')
-import step_trace, end_to_end
-with step_trace.jax_refresh():
-    end_to_end.main(sys.argv[1:])" --creatures daisy4 --lanes 3 --chunks 2 --no-write 2>&1 | grep -v "^\s*$" | tail -12 | tee -a $LOG
+    e2e_jax_refresh 0
     HEBIJAX_WARP_FAST_KEY=0 timeout 120 python3 step_trace.py --impl warp --creature daisy4 --batch 3 --steps 20 --jax-refresh 2>&1 | grep "^|" | head -60 | tee -a $LOG ;;
   *) echo "gpu_fast_key.sh: part '$1': allowed A, B or C" >&2; exit 2 ;;
 esac

@@ -29,11 +29,21 @@ import numpy as np
 from hebijax import report
 
 
+def run_dir(path: str) -> pathlib.Path:
+    """A run's workdir from itself or from the path of its metrics.jsonl(.gz)."""
+    p = pathlib.Path(path)
+    return p if p.is_dir() else p.parent
+
+
 def read_rows(path: str) -> list[dict]:
     """A run's metrics rows (`hebijax.report.load_metrics`) from its workdir or from the path
     of its metrics.jsonl(.gz)."""
-    p = pathlib.Path(path)
-    return report.load_metrics(p if p.is_dir() else p.parent)
+    return report.load_metrics(run_dir(path))
+
+
+def episodes(rows: list[dict]) -> list[int]:
+    """Each chunk's cumulative episode count per lane (its list position + 1 if not logged)."""
+    return [r.get("episodes", i + 1) for i, r in enumerate(rows)]
 
 
 def lane_series(rows: list[dict], lane: str) -> dict[str, np.ndarray]:
@@ -82,8 +92,8 @@ def first_sequence_mean(rows: list[dict], lane: str, window: tuple[int, int]) ->
     lo, hi = window
     vals = [
         sum(v for k, v in r.items() if k.startswith(f"{lane}/return_seq0/"))
-        for i, r in enumerate(rows)
-        if lo <= r.get("episodes", i + 1) <= hi
+        for r, e in zip(rows, episodes(rows), strict=True)
+        if lo <= e <= hi
     ]
     return float(np.mean(vals)) if vals else float("nan")
 
@@ -101,11 +111,10 @@ def arm_summary(
     per = len(lanes) // len(arms)
     out = []
     for a, name in enumerate(arms):
-        series = [lane_series(rows, lane) for lane in lanes[a * per : (a + 1) * per]]
+        arm_lanes = lanes[a * per : (a + 1) * per]
+        series = [lane_series(rows, lane) for lane in arm_lanes]
         counts = [frozen_count(s, frozen_kl) for s in series]
-        returns = [
-            first_sequence_mean(rows, lane, window) for lane in lanes[a * per : (a + 1) * per]
-        ]
+        returns = [first_sequence_mean(rows, lane, window) for lane in arm_lanes]
         out.append({
             "arm": name,
             "lanes": per,
@@ -132,8 +141,7 @@ def _print_arms(rows: list[dict], run_dir: pathlib.Path, args) -> None:
 
     arms = arm_names(json.loads((run_dir / "config.json").read_text()).get("arms", ""))
     lo, hi = args.window
-    ran = [r.get("episodes", i + 1) for i, r in enumerate(rows)]
-    have = [e for e in ran if lo <= e <= hi]
+    have = [e for e in episodes(rows) if lo <= e <= hi]
     span = f"{have[0]}-{have[-1]}" if have else "none"
     print(f"\nby arm (against {arms[0] or 'the only arm'!r}; returns over episodes {lo}-{hi}, "
           f"of which the run has {span}):")  # fmt: skip
@@ -174,8 +182,7 @@ def main(argv=None) -> None:
         print(f"lane-chunks with KL to target < {args.frozen_kl} (from chunk 6): {frozen} of "
               f"{total} ({frozen / max(total, 1):.1%})")  # fmt: skip
         if args.by_arm:
-            p_ = pathlib.Path(path)
-            _print_arms(rows, p_ if p_.is_dir() else p_.parent, args)
+            _print_arms(rows, run_dir(path), args)
 
 
 if __name__ == "__main__":
